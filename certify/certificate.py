@@ -1,0 +1,221 @@
+"""certificate.json (schema ``certify/certificate/v1``, SPEC.md section 4) from a run's `Outcome`.
+
+Plain JSON floats; a quantity that does not exist (no real roots, theorem not applicable, an infinite
+radius) is ``null``, never NaN or Infinity. Fields beyond SPEC.md's list are additions, never renames.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .bounds.constants import Bound
+from .bounds.lemma import finite
+from .pipeline import Outcome
+from .synthesis import Design
+
+__all__ = ["SCHEMA", "certificate", "dumps"]
+
+SCHEMA = "certify/certificate/v1"
+
+
+def _num(x: Any) -> Any:
+    if x is None:
+        return None
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, float, np.floating, np.integer)):
+        return finite(float(x))
+    return x
+
+
+def _matrix(K: np.ndarray) -> list[list[float]]:
+    return [[float(v) for v in row] for row in np.asarray(K)]
+
+
+def _bound(b: Bound) -> dict:
+    return {
+        "bound": _num(b.bound),
+        "sampled": _num(b.sampled),
+        "rigorous": b.rigorous,
+        "method": b.method,
+        "argmax": b.argmax,
+    }
+
+
+def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"python": platform.python_version()}
+    for pkg in ("numpy", "scipy", "cvxpy", "clarabel", "crival", "crlin", "PyYAML"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = "absent"
+    return out
+
+
+def _design_summary(d: Design | None) -> dict | None:
+    if d is None:
+        return None
+    u = d.ultimate
+    return {
+        "alpha": _num(d.alpha),
+        "Kp": _matrix(d.Kp),
+        "Kv": _matrix(d.Kv),
+        "xi1": _num(d.lemma.xi1),
+        "holds": u.holds,
+        "ultimate_bound_E": _num(u.ultimate_E) if u.holds else None,
+        "region_of_attraction_y": _num(u.region_y) if u.holds else None,
+    }
+
+
+def certificate(out: Outcome) -> dict:
+    """The certificate of one run as a JSON-ready dict."""
+    spec, c, d = out.spec, out.constants, out.design
+    constants: dict[str, Any] = {name: _bound(b) for name, b in c.named().items()}
+    if d is not None:
+        sampled = c.betas(d.alpha, "sampled")
+        for k in ("beta0", "beta1", "beta2", "beta3", "beta4"):
+            constants[k] = {"bound": _num(getattr(d.lemma.betas, k)), "sampled": _num(getattr(sampled, k))}
+    if c.goal_gravity is not None:
+        constants["goal_gravity"] = _bound(c.goal_gravity)
+    if c.feedforward:
+        constants["feedforward"] = {k: [_num(b.bound) for b in v] for k, v in c.feedforward.items()}
+
+    controller = None
+    synthesis = None
+    if d is not None:
+        controller = {"alpha": _num(d.alpha), "Kp": _matrix(d.Kp), "Kv": _matrix(d.Kv), "source": d.source}
+        rc = d.recheck
+        synthesis = {
+            "objective": "maximise the verified margin xi1 of Theorem 1 over alpha and symmetric Kp, Kv",
+            "alpha_search": [
+                {"alpha": _num(p.alpha), "xi1": _num(p.xi1), "ultimate_bound_E": _num(p.ultimate_E), "status": p.status}
+                for p in out.search
+            ],
+            "recheck": None
+            if rc is None
+            else {
+                "method": "crlin.eig_sym and Gershgorin discs in outward-rounded arithmetic",
+                "Kp_lambda_min": _num(rc.Kp_pd),
+                "Kv_lambda_min": _num(rc.Kv_pd),
+                "kp_limit_margin": _num(rc.kp_limit),
+                "kv_limit_margin": _num(rc.kv_limit),
+                "s3_verified": _num(rc.s3),
+                "s3_solver": _num(rc.s3_solver),
+                "passed": rc.passed,
+            },
+        }
+
+    t1 = out.theorem1
+    theorem1 = None
+    if t1 is not None:
+        theorem1 = {
+            "holds": t1.holds,
+            "s3": _num(t1.s3),
+            "lambda2": _num(t1.lambda2),
+            "xi0": _num(t1.xi0),
+            "xi1": _num(t1.xi1),
+            "xi2": _num(t1.xi2),
+            "r1": _num(t1.r1),
+            "r2": _num(t1.r2),
+            "lambda_L": _num(t1.lambda_L),
+            "lambda_U": _num(t1.lambda_U),
+            "ultimate_bound_y": _num(t1.ultimate_bound_y),
+            "ultimate_bound_E": _num(t1.ultimate_bound_E),
+            "region_of_attraction_y": _num(t1.region_of_attraction_y),
+            "initial_error_covered": t1.initial_error_covered,
+            "envelope_y": _num(t1.envelope_y),
+            "level": _num(d.ultimate.level) if d is not None else None,
+            "level_max": _num(d.ultimate.level_max) if d is not None else None,
+            "reasons": list(t1.reasons),
+            "torque": None
+            if t1.torque is None
+            else {
+                "limits": list(t1.torque.limits),
+                "bound": [_num(x) for x in t1.torque.bound],
+                "E_max": _num(t1.torque.e_max),
+                "S_max": _num(t1.torque.s_max),
+                "within_limits": t1.torque.within,
+            },
+        }
+    t2 = out.theorem2
+    theorem2 = None
+    if t2 is not None:
+        theorem2 = {
+            "applicable": t2.applicable,
+            "reasons": list(t2.reasons),
+            "holds": t2.holds,
+            "xi1": _num(t2.xi1),
+            "xi2": _num(t2.xi2),
+            "L_g": _num(t2.L_g),
+            "region_of_attraction_y": _num(t2.region_of_attraction_y),
+            "caught": t2.caught,
+        }
+    b = out.baseline
+    baseline = {"method": "qu1991", "restrictions": "scalar gains Kp = (s1 - alpha s2) I, Kv = s2 I; 0 < alpha < 1"}
+    summary = _design_summary(b.design)
+    if summary is None:
+        baseline.update({"alpha": None, "Kp": None, "Kv": None, "xi1": None, "ultimate_bound_E": None,
+                         "region_of_attraction_y": None, "holds": False, "reason": b.reason})
+    else:
+        baseline.update(summary)
+        baseline.update({"s1": _num(b.s1), "s2": _num(b.s2)})
+
+    return {
+        "schema": SCHEMA,
+        "name": spec.name,
+        "description": spec.description,
+        "spec_file": spec.source,
+        "spec_sha256": spec.sha256,
+        "tool_version": __version__,
+        "versions": _versions(),
+        "mode": "fast" if out.fast else "full",
+        "verdict": out.verdict,
+        "reason": out.reason,
+        "initial_error": spec.initial_error,
+        "controller": controller,
+        "constants": constants,
+        "operating_set": {
+            "joint_box": [[_num(lo), _num(hi)] for lo, hi in np.asarray(_joint_box(out))],
+            "joint_limit_radius_E": _num(c.radius),
+            "rest_joint_limit_radius_E": _num(c.rest_radius),
+            "parameters": {
+                name: {"nominal": float(nom), "lo": float(lo), "hi": float(hi)}
+                for name, nom, lo, hi in zip(out.arm.box.names, out.arm.box.nominal, out.arm.box.lo, out.arm.box.hi)
+                if hi > lo
+            },
+        },
+        "synthesis": synthesis,
+        "theorem1": theorem1,
+        "theorem2": theorem2,
+        "baseline": baseline,
+        "requirements": [
+            {"name": r.name, "required": _num(r.required), "achieved": _num(r.achieved), "met": r.met}
+            for r in out.requirements
+        ],
+        "simulation": {
+            "runs": 0,
+            "confirmed": None,
+            "worst_E_tail": None,
+            "recording": None,
+            "note": "adversarial closed-loop simulation is not implemented in this version",
+        },
+        "timings_s": {k: round(v, 3) for k, v in out.timings.items()},
+    }
+
+
+def _joint_box(out: Outcome) -> np.ndarray:
+    jl = out.spec.robot.joint_limits
+    return np.array(jl) if jl is not None else np.tile([-math.pi, math.pi], (out.spec.robot.n, 1))
+
+
+def dumps(cert: dict) -> str:
+    """JSON text; refuses NaN/Infinity so a broken number can never be written."""
+    return json.dumps(cert, indent=2, allow_nan=False) + "\n"

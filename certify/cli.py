@@ -1,0 +1,143 @@
+"""The command line (SPEC.md section 3): the only place that parses argv, prints, and picks exit codes.
+
+    certify SPEC.yaml [--out DIR] [--fast]    prove (synthesizing gains if the spec has none), write DIR
+    certify check SPEC.yaml [--out DIR]       CI gate: the spec's own gains and requirements; files only with --out
+
+Exit codes: 0 certified and every requirement met; 1 ran but not certified, only estimated, or a
+requirement not met; 2 invalid or unreadable spec; 3 internal or solver failure (undecided).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from . import __version__
+from .errors import CertifyError, SpecError
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_SPEC, EXIT_INTERNAL = 0, 1, 2, 3
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # usage errors are exit 2 like a bad spec, with no traceback
+        self.print_usage(sys.stderr)
+        print(f"certify: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_SPEC)
+
+
+def _parser(check: bool) -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="certify check" if check else "certify",
+        description=(
+            "Verify a spec's own gains and requirements (for CI)."
+            if check
+            else "Certify a robot tracking controller: constants, gains, Theorems 1 and 2, baseline of [6]."
+        ),
+        epilog="exit codes: 0 certified and requirements met; 1 not certified, estimated only, or a requirement "
+        "not met; 2 invalid spec; 3 internal or solver failure. Use 'certify check SPEC' in CI.",
+    )
+    p.add_argument("spec", help="the robot spec (YAML)")
+    p.add_argument("--out", metavar="DIR", help="output folder" + ("" if check else " (default reports/NAME/)"))
+    p.add_argument("--fast", action="store_true", help="sampled constants with a small budget: an estimate, never a proof")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--version", action="version", version=f"certify {__version__}")
+    return p
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Write to a temporary file beside ``path`` and rename, so a failed run leaves no half file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _summary(cert: dict) -> list[str]:
+    t1, t2 = cert.get("theorem1") or {}, cert.get("theorem2") or {}
+    ctrl = cert.get("controller")
+    lines = [f"{cert['name']}: {cert['verdict'].upper().replace('_', ' ')} — {cert['reason']}"]
+    if ctrl:
+        lines.append(f"  alpha = {ctrl['alpha']:.6g}, gains {ctrl['source']}")
+    if t1:
+        e = t1.get("ultimate_bound_E")
+        lines.append(
+            f"  Theorem 1: holds={t1['holds']}  xi1={t1['xi1']:.6g}  ultimate ||E|| <= "
+            + (f"{e:.4g} rad" if e is not None else "—")
+        )
+    if t2:
+        lines.append(
+            f"  Theorem 2: applicable={t2['applicable']} holds={t2['holds']}"
+            + ("" if t2["applicable"] else f"  ({'; '.join(t2['reasons'][:1])})")
+        )
+    b = cert["baseline"]
+    if b.get("xi1") is not None:
+        lines.append(f"  baseline [6]: alpha={b['alpha']:.4g}  xi1={b['xi1']:.6g}")
+    for r in cert["requirements"]:
+        lines.append(f"  requirement {r['name']}: required {r['required']}, achieved {r['achieved']}, met={r['met']}")
+    return lines
+
+
+def _run(argv: list[str]) -> int:
+    check = bool(argv) and argv[0] == "check"
+    args = _parser(check).parse_args(argv[1:] if check else argv)
+    say = (lambda _m: None) if args.quiet else (lambda m: print(f"[certify] {m}", file=sys.stderr, flush=True))
+
+    # imported here so that `certify --help` answers at once
+    from .certificate import certificate, dumps
+    from .pipeline import run
+    from .report import render_markdown
+    from .spec import load_spec
+
+    t0 = time.perf_counter()
+    spec = load_spec(args.spec)
+    say(f"spec {args.spec}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'")
+    outcome = run(spec, fast=args.fast, progress=say)
+    cert = certificate(outcome)
+    out_dir = Path(args.out) if args.out else (None if check else Path("reports") / spec.name)
+    if out_dir is not None:
+        _write_atomic(out_dir / "certificate.json", dumps(cert))
+        _write_atomic(out_dir / "report.md", render_markdown(cert))
+        say(f"wrote {out_dir / 'certificate.json'} and {out_dir / 'report.md'}")
+    for line in _summary(cert):
+        print(line)
+    say(f"done in {time.perf_counter() - t0:.1f} s")
+    return outcome.exit_code
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``certify`` console script; returns the exit code."""
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        return _run(argv)
+    except SpecError as exc:
+        print(f"certify: invalid spec: {exc}", file=sys.stderr)
+        return EXIT_SPEC
+    except CertifyError as exc:
+        print(f"certify: {exc.slug}: {exc}", file=sys.stderr)
+        return EXIT_INTERNAL
+    except KeyboardInterrupt:
+        print("certify: interrupted", file=sys.stderr)
+        return EXIT_INTERNAL
+    except Exception as exc:  # a bug: say so plainly; the traceback only on request
+        if os.environ.get("CERTIFY_DEBUG"):
+            raise
+        print(
+            f"certify: internal error: {exc.__class__.__name__}: {exc} (set CERTIFY_DEBUG=1 for a traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,140 @@
+"""Rigid-body dynamics of an n-link planar arm, vectorized over batches (MATH.md section 1).
+
+Plant (1): ``M(q) qdd + Vm(q, qd) qd + G(q) + F(qd) = T``.
+
+Geometry: joint k sits at ``o_k`` (``o_1 = 0``), link k points along ``phi_k = q_1 + ... + q_k`` from the
++x axis, ``o_{k+1} = o_k + l_k e(phi_k)``; the centre of mass of link i is ``p_i = o_i + R(phi_i) [cx_i, cy_i]``
+and the payload is a point mass at the tip ``o_{n+1}``. A revolute joint k moves a point p with velocity
+``J (p - o_k) qd_k`` (``J`` the rotation by +90 degrees), which gives
+
+    M_kl  = sum_{i >= max(k,l)} m_i (p_i - o_k).(p_i - o_l) + I_i
+    dM_kl/dq_j = sum_{i >= max(j,k,l)} m_i [ (p_i - o_max(j,k)) x (p_i - o_l) + (p_i - o_max(j,l)) x (p_i - o_k) ]
+    G_k   = g sum_{i >= k} m_i (p_i - o_k)_x,        dG_k/dq_j = -g sum_{i >= max(j,k)} m_i (p_i - o_max(j,k))_y
+
+(``x`` the planar cross product), and Vm from the Christoffel symbols of M — the only factorisation for which
+``Mdot - 2 Vm`` is skew-symmetric, which the proof uses.
+
+Shapes: ``q``, ``qd``, ``v`` are ``(..., n)`` in rad and rad/s; ``theta`` is ``(..., P)`` (see
+`certify.model.parameters`); leading dimensions broadcast against each other. Results: M ``(..., n, n)``
+kg m^2; Vm ``(..., n, n)`` kg m^2/s; G, F ``(..., n)`` N m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .parameters import ParameterBox
+
+__all__ = ["PlanarArm"]
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+@dataclass(frozen=True)
+class PlanarArm:
+    """The dynamics of a planar arm as functions of ``(q, theta)``; immutable, built once from the spec."""
+
+    box: ParameterBox
+
+    @property
+    def n(self) -> int:
+        return self.box.n
+
+    @property
+    def theta_k(self) -> np.ndarray:
+        """The known (nominal) parameters the controller uses, (P,)."""
+        return self.box.nominal
+
+    # --- geometry -------------------------------------------------------------------------------------
+    def _bodies(self, q: np.ndarray, theta: np.ndarray):
+        """Offsets ``D[..., i, k, :] = p_i - o_k`` (bodies i = links then payload), masses, inertias."""
+        b, n = self.box, self.n
+        q = np.asarray(q, float)
+        theta = np.asarray(theta, float)
+        phi = np.cumsum(q, axis=-1)
+        c, s = np.cos(phi), np.sin(phi)
+        length = theta[..., b.length]
+        cx, cy = theta[..., b.com_x], theta[..., b.com_y]
+        step = np.stack([length * c, length * s], axis=-1)  # (..., n, 2)
+        batch = np.broadcast_shapes(step.shape[:-2], theta.shape[:-1])
+        step = np.broadcast_to(step, batch + (n, 2))
+        o = np.concatenate([np.zeros(batch + (1, 2)), np.cumsum(step, axis=-2)], axis=-2)  # (..., n+1, 2)
+        com = np.stack([cx * c - cy * s, cx * s + cy * c], axis=-1)
+        p = np.concatenate([o[..., :n, :] + com, o[..., n:, :]], axis=-2)  # (..., n+1, 2): links, payload
+        D = p[..., :, None, :] - o[..., None, :n, :]  # (..., n+1, n, 2)
+        mass = np.concatenate([theta[..., b.mass], theta[..., b.payload : b.payload + 1]], axis=-1)
+        inertia = np.concatenate([theta[..., b.inertia], np.zeros(theta.shape[:-1] + (1,))], axis=-1)
+        return D, np.broadcast_to(mass, batch + (n + 1,)), np.broadcast_to(inertia, batch + (n + 1,))
+
+    def _mask(self) -> np.ndarray:
+        """``mask[i, k] = 1`` when joint k moves body i (body n, the payload, rides on link n)."""
+        n = self.n
+        link_of = np.minimum(np.arange(n + 1), n - 1)
+        return (link_of[:, None] >= np.arange(n)[None, :]).astype(float)
+
+    # --- dynamics -------------------------------------------------------------------------------------
+    def M(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """Inertia matrix (..., n, n), symmetric positive definite."""
+        D, m, inertia = self._bodies(q, theta)
+        mask = self._mask()
+        Dm = D * mask[..., None]
+        return np.einsum("...i,...ikx,...ilx->...kl", m, Dm, Dm) + np.einsum(
+            "...i,ik,il->...kl", inertia, mask, mask
+        )
+
+    def dM(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """``dM[..., j, k, l] = dM_kl / dq_j`` (..., n, n, n)."""
+        D, m, _ = self._bodies(q, theta)
+        n = self.n
+        mask = self._mask()
+        top = np.maximum.outer(np.arange(n), np.arange(n))  # top[j, k] = max(j, k)
+        Dtop = D[..., top, :]  # (..., i, j, k, 2) = p_i - o_max(j,k)
+        w = m[..., :, None, None, None] * (
+            mask[:, :, None, None] * mask[:, None, :, None] * mask[:, None, None, :]
+        )  # (..., i, j, k, l)
+        a = _cross(Dtop[..., :, :, :, None, :], D[..., :, None, None, :, :])  # (p-o_max(j,k)) x (p-o_l)
+        return np.einsum("...ijkl,...ijkl->...jkl", w, a + np.swapaxes(a, -1, -2))
+
+    def christoffel(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """``c[..., i, j, k] = 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k)`` (MATH.md section 1)."""
+        d = self.dM(q, theta)
+        return 0.5 * (
+            np.einsum("...ikj->...ijk", d) + np.einsum("...jki->...ijk", d) - np.einsum("...kij->...ijk", d)
+        )
+
+    def Vm(self, q: np.ndarray, v: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """Coriolis/centripetal matrix in Christoffel form, ``Vm_kj = sum_i c_ijk v_i`` (..., n, n)."""
+        c = self.christoffel(q, theta)
+        return np.einsum("...ijk,...i->...kj", c, np.asarray(v, float))
+
+    def G(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """Gravity torque (..., n)."""
+        D, m, _ = self._bodies(q, theta)
+        g = np.asarray(theta, float)[..., self.box.gravity]
+        return g[..., None] * np.einsum("...i,ik,...ik->...k", m, self._mask(), D[..., 0])
+
+    def dG(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """``dG[..., k, j] = dG_k / dq_j`` (..., n, n), symmetric (a Hessian of the potential)."""
+        D, m, _ = self._bodies(q, theta)
+        n = self.n
+        mask = self._mask()
+        top = np.maximum.outer(np.arange(n), np.arange(n))
+        g = np.asarray(theta, float)[..., self.box.gravity]
+        w = m[..., :, None, None] * mask[:, :, None] * mask[:, None, :]
+        return -g[..., None, None] * np.einsum("...ikj,...ikj->...kj", w, D[..., top, 1])
+
+    def viscous(self, theta: np.ndarray) -> np.ndarray:
+        """Viscous coefficients Fd (..., n), N m s/rad."""
+        return np.asarray(theta, float)[..., self.box.viscous]
+
+    def forward_dynamics(
+        self, q: np.ndarray, qd: np.ndarray, T: np.ndarray, theta: np.ndarray, extra: np.ndarray | float = 0.0
+    ) -> np.ndarray:
+        """qdd from plant (1) with ``F = Fd qd + extra`` (extra: Coulomb and disturbance torques)."""
+        rhs = T - np.einsum("...kj,...j->...k", self.Vm(q, qd, theta), qd) - self.G(q, theta)
+        rhs = rhs - self.viscous(theta) * qd - extra
+        return np.linalg.solve(self.M(q, theta), rhs[..., None])[..., 0]

@@ -1,0 +1,136 @@
+"""The one orchestrator: spec -> model -> bounds -> synthesis -> theorems -> certificate.
+
+Stages return frozen dataclasses and never print; progress goes through the ``progress`` callback the CLI
+passes in.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .bounds import Budget, Constants, estimate_constants, operating_set
+from .model import DesiredTrajectory, PlanarArm, desired_trajectory, parameter_box
+from .spec.types import Spec
+from .synthesis import AlphaPoint, Design, best_alpha_for_gains, evaluate_design, synthesize
+from .theorems import Baseline, Theorem1, Theorem2, baseline, theorem1, theorem2
+from .theorems.baseline import limits_for_given
+
+__all__ = ["Requirement", "Outcome", "run"]
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class Requirement:
+    name: str
+    required: float | bool
+    achieved: float | bool | None
+    met: bool
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Everything one run decided; `certify.certificate` turns it into certificate.json."""
+
+    spec: Spec
+    fast: bool
+    arm: PlanarArm
+    trajectory: DesiredTrajectory
+    constants: Constants
+    design: Design | None
+    search: tuple[AlphaPoint, ...]
+    theorem1: Theorem1 | None
+    theorem2: Theorem2 | None
+    baseline: Baseline
+    requirements: tuple[Requirement, ...]
+    verdict: str  # "certified" | "not_certified" | "estimated"
+    reason: str
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def requirements_met(self) -> bool:
+        return all(r.met for r in self.requirements)
+
+    @property
+    def exit_code(self) -> int:
+        """SPEC.md section 3: 0 certified and every requirement met, else 1."""
+        return 0 if self.verdict == "certified" and self.requirements_met else 1
+
+
+def _requirements(spec: Spec, t1: Theorem1 | None, t2: Theorem2 | None) -> tuple[Requirement, ...]:
+    out = []
+    req = spec.requirements
+    if req.tracking_error is not None:
+        achieved = t1.ultimate_bound_E if t1 is not None and t1.certifies else None
+        out.append(
+            Requirement("tracking_error", req.tracking_error, achieved, achieved is not None and achieved <= req.tracking_error)
+        )
+    if req.asymptotic is not None:
+        achieved = bool(t2 is not None and t2.holds)
+        out.append(Requirement("asymptotic", req.asymptotic, achieved, achieved or not req.asymptotic))
+    return tuple(out)
+
+
+def run(spec: Spec, *, fast: bool = False, progress: Progress | None = None, seed: int = 0) -> Outcome:
+    """Prove what can be proven about ``spec``'s controller (synthesizing gains when the spec has none)."""
+    say = progress or (lambda _m: None)
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    n = spec.robot.n
+    arm = PlanarArm(parameter_box(spec.robot))
+    traj = desired_trajectory(spec.trajectory, n)
+    opset = operating_set(spec.robot, traj)
+    timings["model"] = time.perf_counter() - t0
+
+    t = time.perf_counter()
+    budget = Budget.fast() if fast else Budget()
+    constants = estimate_constants(spec, arm, traj, opset, budget=budget, seed=seed, progress=say)
+    timings["constants"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    ctrl, limits = spec.controller, spec.controller.limits
+    search: tuple[AlphaPoint, ...] = ()
+    if ctrl.gains_given:
+        Kp, Kv = np.array(ctrl.Kp, float), np.array(ctrl.Kv, float)
+        Kp, Kv = (Kp + Kp.T) / 2, (Kv + Kv.T) / 2
+        if ctrl.alpha is not None:
+            design = evaluate_design(constants, ctrl.alpha, Kp, Kv, spec.initial_error, limits, "given")
+        else:
+            say("theorems: searching alpha for the given gains")
+            design, search = best_alpha_for_gains(constants, Kp, Kv, limits, ctrl.alpha_range, spec.initial_error)
+        base_limits = limits_for_given(Kp, Kv, limits)
+    else:
+        say("synthesis: SDPs over alpha")
+        design, search = synthesize(
+            constants, n, limits, ctrl.alpha_range, spec.initial_error, alpha=ctrl.alpha, progress=say
+        )
+        base_limits = limits
+    timings["synthesis"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    say("theorems: Theorem 1, Theorem 2, baseline of [6]")
+    t1 = theorem1(design) if design is not None else None
+    t2 = theorem2(spec, traj, constants, design) if design is not None else None
+    base = baseline(constants, n, base_limits, ctrl.alpha_range, spec.initial_error)
+    timings["theorems"] = time.perf_counter() - t
+
+    if design is None:
+        verdict, reason = "not_certified", "no gains within the limits give a Theorem 1 certificate at any alpha"
+    elif not t1.certifies:
+        verdict, reason = "not_certified", t1.reasons[0] if t1.reasons else "Theorem 1 does not hold"
+    elif fast:
+        verdict, reason = "estimated", "--fast: the constants are sampled, not proven"
+    elif not constants.rigorous:
+        verdict = "estimated"
+        reason = "the constants are sampled, not yet proven by interval enclosures: an estimate, not a proof"
+    else:
+        verdict, reason = "certified", "Theorem 1 holds in verified arithmetic with rigorous constants"
+    timings["total"] = time.perf_counter() - t0
+    return Outcome(
+        spec, fast, arm, traj, constants, design, search, t1, t2, base,
+        _requirements(spec, t1, t2), verdict, reason, timings,
+    )

@@ -1,0 +1,1 @@
+"""Closed-loop confirmation of certificates by adversarial simulation (not yet implemented)."""

@@ -1,0 +1,703 @@
+"""YAML -> Spec: read a spec file safely, validate it, and build the frozen dataclasses of `types.py`.
+
+Two stages. `_read_yaml` turns text into plain Python data (dict, list, str, int, bool, None and
+`decimal.Decimal` for every number with a fraction or an exponent, so ``0.1`` stays exactly 1/10), refusing
+anything that is not one small, single, UTF-8 YAML document. The `_spec` family then walks that data with
+a key path in hand and builds a `Spec`; every problem is a `SpecError` naming the file, the key path
+(``robot.links[1].mass``), the value and what was expected (SPEC.md sections 1 and 2).
+
+An optional key whose value is ``null`` counts as absent.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import math
+import os
+import re
+from collections.abc import Callable, Hashable, Sequence
+from decimal import Decimal
+from fractions import Fraction
+from functools import partial
+from typing import Any, ClassVar, Literal, TypeVar
+
+import numpy as np
+import yaml
+
+from certify.errors import SpecError
+from certify.spec.types import (
+    ControllerSpec,
+    Friction,
+    Limits,
+    Link,
+    Payload,
+    PlanarRobot,
+    PointToPoint,
+    Requirements,
+    SimulationSpec,
+    Sinusoid,
+    Spec,
+    Trajectory,
+    TrajectoryBounds,
+    Uncertain,
+)
+
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_NODES", "load_spec", "parse_spec"]
+
+MAX_BYTES = 1 << 20  # a spec file may have at most 1 MiB
+MAX_NODES = 100_000  # YAML nodes after expanding every alias (refuses "billion laughs")
+MAX_DEPTH = 32  # nesting of sequences and mappings; a valid spec needs 5
+MAX_LINKS = 7
+_MAX_NUMBER_CHARS = 100  # no physical constant needs more digits; longer ones make Fractions slow
+_BIG = Decimal("1e300")  # numbers are 0 or between 1e-300 and 1e300 in magnitude, so floats never overflow
+_SMALL = Decimal("1e-300")
+
+T = TypeVar("T")
+Interval = tuple[Fraction, Fraction]
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Stage 1: text -> plain data
+
+
+class _Refused(yaml.MarkedYAMLError):
+    """Valid YAML that the loader refuses on purpose (duplicate key, alias bomb, ...)."""
+
+    def __init__(self, problem: str, mark: yaml.Mark | None) -> None:
+        super().__init__(None, None, problem, mark)
+
+
+_TAG = "tag:yaml.org,2002:"
+# Numbers are decimal only: YAML 1.1's octal, hex and sexagesimal forms read as strings (and so are refused
+# where a number is expected); exponents need no dot or sign (`1e-3`), as in YAML 1.2.
+_INT_RE = re.compile(r"^[-+]?[0-9][0-9_]*$")
+_FLOAT_RE = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*\.[0-9_]*|\.[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)?
+          |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
+          |[-+]?\.(?:inf|Inf|INF)
+          |\.(?:nan|NaN|NAN))$""",
+    re.VERBOSE,
+)
+_DECIMAL_TEXT = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
+
+
+def _scalar_text(loader: _Loader, node: yaml.Node) -> str:
+    text = loader.construct_scalar(node).replace("_", "")
+    if len(text) > _MAX_NUMBER_CHARS:
+        raise _Refused(f"a number may have at most {_MAX_NUMBER_CHARS} characters", node.start_mark)
+    return text
+
+
+def _construct_int(loader: _Loader, node: yaml.Node) -> int:
+    text = _scalar_text(loader, node)
+    if not re.fullmatch(r"[-+]?[0-9]+", text):
+        raise _Refused(f"expected a decimal integer, found {text!r}", node.start_mark)
+    return int(text)
+
+
+def _construct_float(loader: _Loader, node: yaml.Node) -> Decimal:
+    """The exact decimal the user wrote; infinities and NaN too (refused later where numbers go)."""
+    text = _scalar_text(loader, node)
+    special = text.lower().lstrip("+")
+    if special in (".inf", "-.inf", ".nan"):
+        return Decimal(special.replace(".", ""))
+    if not _DECIMAL_TEXT.fullmatch(text):
+        raise _Refused(f"expected a decimal number, found {text!r}", node.start_mark)
+    return Decimal(text)
+
+
+def _resolvers() -> dict[str, list[tuple[str, re.Pattern[str]]]]:
+    """SafeLoader's implicit resolvers, in the same order, with decimal-only numbers and no timestamps."""
+    ours = {_TAG + "int": _INT_RE, _TAG + "float": _FLOAT_RE}
+    return {
+        first: [(tag, ours.get(tag, rx)) for tag, rx in entries if tag != _TAG + "timestamp"]
+        for first, entries in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader with exact decimals, no timestamps/binary/sets, and refusals for duplicate keys, recursive
+    aliases, deep nesting and more than `MAX_NODES` nodes once aliases are expanded."""
+
+    yaml_implicit_resolvers: ClassVar[dict[str, list[tuple[str, re.Pattern[str]]]]] = _resolvers()
+    yaml_constructors: ClassVar[dict[str | None, Callable[..., Any]]] = {
+        _TAG + "null": yaml.SafeLoader.construct_yaml_null,
+        _TAG + "bool": yaml.SafeLoader.construct_yaml_bool,
+        _TAG + "int": _construct_int,
+        _TAG + "float": _construct_float,
+        _TAG + "str": yaml.SafeLoader.construct_yaml_str,
+        _TAG + "seq": yaml.SafeLoader.construct_yaml_seq,
+        _TAG + "map": yaml.SafeLoader.construct_yaml_map,
+        None: yaml.SafeLoader.construct_undefined,
+    }
+
+    def __init__(self, text: str) -> None:
+        super().__init__(text)
+        self._expanded = 0  # nodes composed so far, counting an alias as the size of what it points to
+        self._sizes: dict[yaml.Node, int] = {}  # expanded size of each finished anchored node
+        self._depth = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent):
+            node = super().compose_node(parent, index)
+            if node not in self._sizes:
+                raise _Refused(
+                    f"alias *{event.anchor} is inside the node it names (recursive)", event.start_mark
+                )
+            self._count(self._sizes[node], event.start_mark)
+            return node
+        if self._depth >= MAX_DEPTH:
+            raise _Refused(f"nested more than {MAX_DEPTH} levels deep", event.start_mark)
+        before = self._expanded
+        self._count(1, event.start_mark)
+        self._depth += 1
+        node = super().compose_node(parent, index)
+        self._depth -= 1
+        if getattr(event, "anchor", None) is not None:
+            self._sizes[node] = self._expanded - before
+        return node
+
+    def _count(self, nodes: int, mark: yaml.Mark) -> None:
+        self._expanded += nodes
+        if self._expanded > MAX_NODES:
+            raise _Refused(
+                f"more than {MAX_NODES} YAML nodes once aliases are expanded (an alias bomb?)", mark
+            )
+
+    def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict[Any, Any]:
+        if isinstance(node, yaml.MappingNode):
+            seen: set[Any] = set()
+            for key_node, _ in node.value:
+                if key_node.tag == _TAG + "merge":  # `<<: *base` may be overridden by explicit keys
+                    continue
+                key = self.construct_object(key_node, deep=deep)
+                if isinstance(key, Hashable):  # unhashable keys are refused by SafeConstructor
+                    if key in seen:
+                        raise _Refused(f"duplicate key {_shown(key)!r}", key_node.start_mark)
+                    seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def _where(mark: yaml.Mark | None) -> str:
+    return f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else "an unknown place"
+
+
+def _read_yaml(text: str, file: str) -> Any:
+    """One YAML document as plain data; refuses with a `SpecError` at path ""."""
+    if len(text) > MAX_BYTES or len(text.encode("utf-8", "surrogatepass")) > MAX_BYTES:
+        raise SpecError(file, "", f"the spec is larger than {MAX_BYTES} bytes (1 MiB)")
+    if "\x00" in text:
+        raise SpecError(file, "", "the file contains NUL bytes: a spec is a UTF-8 text file")
+    try:
+        loader = _Loader(text)
+        try:
+            loader.get_event()  # STREAM-START
+            if loader.check_event(yaml.StreamEndEvent):
+                return None
+            root = loader.compose_document()
+            if not loader.check_event(yaml.StreamEndEvent):
+                raise _Refused(
+                    "expected a single YAML document, found another", loader.peek_event().start_mark
+                )
+            return loader.construct_document(root)
+        finally:
+            loader.dispose()
+    except _Refused as exc:
+        raise SpecError(file, "", f"{exc.problem} (at {_where(exc.problem_mark)})") from None
+    except yaml.MarkedYAMLError as exc:
+        message = f"invalid YAML at {_where(exc.problem_mark or exc.context_mark)}: {exc.problem}"
+        if exc.context:
+            message += f" ({exc.context} at {_where(exc.context_mark)})"
+        raise SpecError(file, "", message) from None
+    except yaml.reader.ReaderError as exc:
+        line = text.count("\n", 0, exc.position) + 1
+        column = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        char = f"U+{exc.character:04X}" if isinstance(exc.character, int) else repr(exc.character)
+        message = f"invalid character {char} at line {line}, column {column}: {exc.reason}"
+        raise SpecError(file, "", message) from None
+    except yaml.YAMLError as exc:
+        raise SpecError(file, "", f"invalid YAML: {exc}") from None
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Stage 2: plain data -> Spec
+
+
+class _Invalid(Exception):
+    """A validation failure at a key path; `parse_spec` adds the file name and raises a `SpecError`."""
+
+    def __init__(self, path: str, message: str, value: object = ..., hint: str | None = None) -> None:
+        super().__init__(path, message)
+        self.path, self.message, self.value, self.hint = path, message, value, hint
+
+
+def _shown(value: Any) -> Any:
+    """The value as the user would write it: decimals become floats (for messages)."""
+    if isinstance(value, Decimal):
+        return float(value) if value.is_finite() and -_BIG <= value <= _BIG else str(value)
+    if isinstance(value, list):
+        return [_shown(item) for item in value]
+    if isinstance(value, dict):
+        return {_shown(key): _shown(item) for key, item in value.items()}
+    return value
+
+
+def _key(path: str, key: object) -> str:
+    return f"{path}.{key}" if path else str(key)
+
+
+def _entries(n: int) -> str:
+    return "1 entry" if n == 1 else f"{n} entries"
+
+
+def _mapping(node: Any, path: str, allowed: Sequence[str], required: Sequence[str] = ()) -> dict[Any, Any]:
+    """`node` as a mapping whose keys are all in `allowed` and include every `required` one."""
+    if not isinstance(node, dict):
+        raise _Invalid(path, f"expected a mapping with keys {', '.join(allowed)}", node)
+    for key in node:
+        if key not in allowed:
+            close = difflib.get_close_matches(str(key), allowed, n=1)
+            hint = f"did you mean '{close[0]}'?" if close else f"allowed keys: {', '.join(allowed)}"
+            raise _Invalid(_key(path, key), f"unknown key '{key}'", hint=hint)
+    for key in required:
+        if key not in node:
+            raise _Invalid(_key(path, key), f"missing required key '{key}'")
+    return node
+
+
+def _optional(m: dict[Any, Any], key: str, path: str, parse: Callable[[Any, str], T], default: T) -> T:
+    """``parse(m[key])``, or `default` when the key is absent or null."""
+    value = m.get(key)
+    return default if value is None else parse(value, _key(path, key))
+
+
+def _section(m: dict[Any, Any], key: str) -> Any:
+    """An optional sub-mapping: absent or null reads as empty (anything else is checked by `_mapping`)."""
+    value = m.get(key)
+    return {} if value is None else value
+
+
+_EXPECTED = {"any": "a number", "nonneg": "a non-negative number", "positive": "a positive number"}
+
+
+def _exact(node: Any, path: str, sign: str = "any") -> Fraction:
+    """A number (not a bool) as the exact rational the user wrote; `sign` is any, nonneg or positive."""
+    expected = f"expected {_EXPECTED[sign]}"
+    if isinstance(node, bool) or not isinstance(node, int | Decimal):
+        raise _Invalid(path, expected, node)
+    if isinstance(node, Decimal) and not node.is_finite():
+        raise _Invalid(path, f"{expected}, not infinity or NaN", node)
+    if not -_BIG <= node <= _BIG or (node != 0 and -_SMALL < node < _SMALL):
+        raise _Invalid(path, f"{expected} of magnitude between 1e-300 and 1e300 (or 0)", node)
+    q = Fraction(node)
+    if sign == "positive" and q <= 0 or sign == "nonneg" and q < 0:
+        raise _Invalid(path, expected, node)
+    return q
+
+
+def _number(node: Any, path: str, sign: str = "any") -> float:
+    return float(_exact(node, path, sign))
+
+
+def _integer(node: Any, path: str, minimum: int) -> int:
+    if isinstance(node, bool) or not isinstance(node, int) or node < minimum:
+        raise _Invalid(path, f"expected an integer >= {minimum}", node)
+    return node
+
+
+def _pair(node: Any, path: str, strict: bool) -> Interval:
+    """``[lo, hi]`` with lo < hi (`strict`) or lo <= hi, exact."""
+    expected = f"expected [lo, hi] with lo {'<' if strict else '<='} hi"
+    if not isinstance(node, list) or len(node) != 2:
+        raise _Invalid(path, expected, node)
+    lo, hi = _exact(node[0], f"{path}[0]"), _exact(node[1], f"{path}[1]")
+    if lo > hi or strict and lo == hi:
+        raise _Invalid(path, expected, node)
+    return lo, hi
+
+
+_FORMS = (
+    "write 1.5, [1.2, 1.8], {nominal: 1.5, range: [1.2, 1.8]}, {nominal: 1.5, rel: 0.2}"
+    " or {nominal: 1.5, abs: 0.3}"
+)
+
+
+def _uncertain(node: Any, path: str, sign: str = "any") -> Uncertain:
+    """A possibly uncertain number in any form of SPEC.md section 1; the whole range must obey `sign`."""
+    if isinstance(node, list):
+        lo, hi = _pair(node, path, strict=False)
+        nominal = (lo + hi) / 2
+    elif isinstance(node, dict):
+        m = _mapping(node, path, ("nominal", "range", "rel", "abs"), required=("nominal",))
+        nominal = _exact(m["nominal"], _key(path, "nominal"))
+        spreads = [key for key in ("range", "rel", "abs") if key in m]
+        if len(spreads) > 1:
+            raise _Invalid(path, "expected 'nominal' with only one of 'range', 'rel' or 'abs'", node)
+        spread = spreads[0] if spreads else None
+        lo = hi = nominal
+        if spread == "range":
+            lo, hi = _pair(m["range"], _key(path, "range"), strict=False)
+            if not lo <= nominal <= hi:
+                raise _Invalid(
+                    _key(path, "nominal"), "expected a nominal value inside 'range'", _shown(m["nominal"])
+                )
+        elif spread == "rel":
+            rel = _exact(m["rel"], _key(path, "rel"), "nonneg")
+            lo, hi = sorted((nominal * (1 - rel), nominal * (1 + rel)))
+        elif spread == "abs":
+            half = _exact(m["abs"], _key(path, "abs"), "nonneg")
+            lo, hi = nominal - half, nominal + half
+    elif isinstance(node, bool) or not isinstance(node, int | Decimal):
+        raise _Invalid(path, f"expected {_EXPECTED[sign]}", node, hint=_FORMS)
+    else:
+        nominal = lo = hi = _exact(node, path, sign)
+    if sign == "positive" and lo <= 0 or sign == "nonneg" and lo < 0:
+        whole = "" if lo == hi else f": every value of the range [{float(lo):g}, {float(hi):g}] must be"
+        raise _Invalid(path, f"expected {_EXPECTED[sign]}{whole}", node)
+    return Uncertain(float(nominal), float(lo), float(hi), lo, hi)
+
+
+def _vector(node: Any, path: str, n: int, item: Callable[[Any, str], T]) -> tuple[T, ...]:
+    """A list of exactly `n` entries, one per joint, each parsed by `item`."""
+    if not isinstance(node, list):
+        raise _Invalid(path, f"expected a list of {_entries(n)}, one per joint", node)
+    if len(node) != n:
+        raise _Invalid(path, f"expected {_entries(n)}, one per joint", node)
+    return tuple(item(entry, f"{path}[{i}]") for i, entry in enumerate(node))
+
+
+def _choice(node: Any, path: str, choices: Sequence[str]) -> str:
+    if not isinstance(node, str) or node not in choices:
+        close = difflib.get_close_matches(node, choices, n=1) if isinstance(node, str) else []
+        hint = f"did you mean '{close[0]}'?" if close else None
+        raise _Invalid(path, f"expected one of: {', '.join(choices)}", node, hint)
+    return node
+
+
+def _kind(node: Any, path: str, kinds: Sequence[str]) -> str:
+    if not isinstance(node, dict):
+        raise _Invalid(path, f"expected a mapping with a 'kind' ({', '.join(kinds)})", node)
+    if "kind" not in node:
+        raise _Invalid(_key(path, "kind"), f"missing required key 'kind' (one of: {', '.join(kinds)})")
+    return _choice(node["kind"], _key(path, "kind"), kinds)
+
+
+def _matrix(node: Any, path: str, n: int) -> tuple[tuple[float, ...], ...]:
+    """An (n, n) symmetric positive definite matrix of floats."""
+    shape = f"expected a {n}x{n} matrix: a list of {n} rows of {n} numbers"
+    if not isinstance(node, list) or len(node) != n:
+        raise _Invalid(path, shape, node)
+    for i, row in enumerate(node):
+        if not isinstance(row, list) or len(row) != n:
+            raise _Invalid(f"{path}[{i}]", shape, row)
+    a = np.array([[_number(x, f"{path}[{i}][{j}]") for j, x in enumerate(row)] for i, row in enumerate(node)])
+    scale = float(np.max(np.abs(a)))
+    for i, j in zip(*np.triu_indices(n, 1), strict=True):
+        if abs(a[i, j] - a[j, i]) > 1e-12 * scale:
+            raise _Invalid(
+                path, f"expected a symmetric matrix: [{i}][{j}] is {a[i, j]:g} but [{j}][{i}] is {a[j, i]:g}"
+            )
+    try:
+        with np.errstate(all="ignore"):
+            smallest = float(np.linalg.eigvalsh(a).min())
+    except np.linalg.LinAlgError:
+        smallest = math.nan
+    if not smallest > 0:
+        raise _Invalid(
+            path, f"expected a positive definite matrix (smallest eigenvalue {smallest:g})", _shown(node)
+        )
+    return tuple(tuple(float(x) for x in row) for row in a)
+
+
+def _floats(values: Sequence[Fraction]) -> tuple[float, ...]:
+    return tuple(float(v) for v in values)
+
+
+def _float_pair(pair: Interval) -> tuple[float, float]:
+    return float(pair[0]), float(pair[1])
+
+
+# Parsers of one field, all ``(node, path) -> value``.
+_positive = partial(_number, sign="positive")
+_nonneg = partial(_number, sign="nonneg")
+_nonneg_uncertain = partial(_uncertain, sign="nonneg")
+_limit_pair = partial(_pair, strict=True)
+_box_pair = partial(_pair, strict=False)
+
+
+def _per_joint(n: int, item: Callable[[Any, str], T]) -> Callable[[Any, str], tuple[T, ...]]:
+    return partial(_vector, n=n, item=item)
+
+
+# -- sections ---------------------------------------------------------------------------------------------
+
+
+def _link(node: Any, path: str) -> Link:
+    keys = ("length", "mass", "com", "inertia")
+    m = _mapping(node, path, keys, required=keys)
+    com, com_path = m["com"], _key(path, "com")
+    if isinstance(com, dict) and ("x" in com or "y" in com):  # {x, y}; otherwise one (uncertain) number
+        c = _mapping(com, com_path, ("x", "y"), required=("x",))
+        com_x = _uncertain(c["x"], _key(com_path, "x"))
+        com_y = _optional(c, "y", com_path, _uncertain, Uncertain.exact(0))
+    else:
+        com_x, com_y = _uncertain(com, com_path), Uncertain.exact(0)
+    return Link(
+        length=_uncertain(m["length"], _key(path, "length"), "positive"),
+        mass=_uncertain(m["mass"], _key(path, "mass"), "nonneg"),
+        com_x=com_x,
+        com_y=com_y,
+        inertia=_uncertain(m["inertia"], _key(path, "inertia"), "nonneg"),
+    )
+
+
+def _payload(node: Any, path: str) -> Payload:
+    m = _mapping(node, path, ("mass",), required=("mass",))
+    return Payload(_uncertain(m["mass"], _key(path, "mass"), "nonneg"))
+
+
+def _friction(node: Any, path: str, n: int) -> Friction:
+    m = _mapping(node, path, ("viscous", "coulomb", "disturbance"))
+    return Friction(
+        viscous=_optional(m, "viscous", path, _per_joint(n, _nonneg_uncertain), (Uncertain.exact(0),) * n),
+        coulomb=_optional(m, "coulomb", path, _per_joint(n, _nonneg), (0.0,) * n),
+        disturbance=_optional(m, "disturbance", path, _nonneg, 0.0),
+    )
+
+
+def _robot(node: Any, path: str) -> tuple[PlanarRobot, tuple[Interval, ...] | None]:
+    """The robot and its exact joint limits (to check the trajectory against)."""
+    kind = _kind(node, path, ("planar", "dh", "urdf"))
+    if kind != "planar":
+        message = f"robot kind '{kind}' is not supported yet: this version reads planar arms"
+        raise _Invalid(_key(path, "kind"), message)
+    keys = ("kind", "gravity", "links", "payload", "joint_limits", "friction")
+    m = _mapping(node, path, keys, required=("kind", "gravity", "links"))
+    links_path = _key(path, "links")
+    if not isinstance(m["links"], list) or not 1 <= len(m["links"]) <= MAX_LINKS:
+        raise _Invalid(links_path, f"expected a list of 1 to {MAX_LINKS} links, base to tip", m["links"])
+    links = tuple(_link(link, f"{links_path}[{i}]") for i, link in enumerate(m["links"]))
+    n = len(links)
+    limits = _optional(m, "joint_limits", path, _per_joint(n, _limit_pair), None)
+    robot = PlanarRobot(
+        gravity=_uncertain(m["gravity"], _key(path, "gravity"), "nonneg"),
+        links=links,
+        payload=_optional(m, "payload", path, _payload, None),
+        joint_limits=None if limits is None else tuple(_float_pair(pair) for pair in limits),
+        friction=_friction(_section(m, "friction"), _key(path, "friction"), n),
+    )
+    return robot, limits
+
+
+def _trajectory(node: Any, path: str, n: int) -> tuple[Trajectory, tuple[Interval, ...]]:
+    """The desired trajectory and, per joint, the exact range of angles it visits."""
+    kind = _kind(node, path, ("sinusoid", "point-to-point", "bounds"))
+    numbers = _per_joint(n, _exact)
+    zeros = (Fraction(0),) * n
+    if kind == "sinusoid":
+        keys = ("kind", "amplitude", "omega", "phase", "offset")
+        m = _mapping(node, path, keys, required=("kind", "amplitude", "omega"))
+        amplitude = numbers(m["amplitude"], _key(path, "amplitude"))
+        omega = numbers(m["omega"], _key(path, "omega"))
+        for i, (a, w) in enumerate(zip(amplitude, omega, strict=True)):
+            if a != 0 and w <= 0:
+                message = "expected a positive number (rad/s) where the amplitude is not 0"
+                raise _Invalid(f"{path}.omega[{i}]", message, m["omega"][i])
+        phase, offset = (_optional(m, key, path, numbers, zeros) for key in ("phase", "offset"))
+        sinusoid = Sinusoid(_floats(amplitude), _floats(omega), _floats(phase), _floats(offset))
+        return sinusoid, tuple((o - abs(a), o + abs(a)) for o, a in zip(offset, amplitude, strict=True))
+    if kind == "point-to-point":
+        keys = ("kind", "start", "goal", "duration")
+        m = _mapping(node, path, keys, required=keys)
+        start, goal = numbers(m["start"], _key(path, "start")), numbers(m["goal"], _key(path, "goal"))
+        move = PointToPoint(_floats(start), _floats(goal), _positive(m["duration"], _key(path, "duration")))
+        # The quintic is monotone, so it stays in the box spanned by start and goal.
+        return move, tuple((min(s, g), max(s, g)) for s, g in zip(start, goal, strict=True))
+    keys = ("kind", "velocity", "acceleration", "position")
+    m = _mapping(node, path, keys, required=keys)
+    box = _per_joint(n, _box_pair)(m["position"], _key(path, "position"))
+    bounds = TrajectoryBounds(
+        velocity=_nonneg(m["velocity"], _key(path, "velocity")),
+        acceleration=_nonneg(m["acceleration"], _key(path, "acceleration")),
+        position=tuple(_float_pair(pair) for pair in box),
+    )
+    return bounds, box
+
+
+def _check_inside(visited: tuple[Interval, ...], limits: tuple[Interval, ...], path: str) -> None:
+    for i, ((lo, hi), (low, high)) in enumerate(zip(visited, limits, strict=True)):
+        if lo < low or hi > high:
+            raise _Invalid(
+                path,
+                f"joint {i + 1} leaves robot.joint_limits[{i}] = [{float(low):g}, {float(high):g}]: "
+                f"the trajectory reaches [{float(lo):g}, {float(hi):g}]",
+            )
+
+
+def _limits(node: Any, path: str, n: int) -> Limits:
+    m = _mapping(node, path, ("kp_max", "kv_max", "torque"))
+    return Limits(
+        kp_max=_optional(m, "kp_max", path, _positive, None),
+        kv_max=_optional(m, "kv_max", path, _positive, None),
+        torque=_optional(m, "torque", path, _per_joint(n, _positive), None),
+    )
+
+
+def _alpha_range(node: Any, path: str) -> tuple[float, float]:
+    lo, hi = _pair(node, path, strict=True)
+    if lo <= 0:
+        raise _Invalid(path, "expected [lo, hi] with 0 < lo < hi", node)
+    return float(lo), float(hi)
+
+
+def _gravity_at_goal(node: Any, path: str) -> Literal["model", "measured"]:
+    return "model" if _choice(node, path, ("model", "measured")) == "model" else "measured"
+
+
+def _controller(node: Any, path: str, n: int) -> ControllerSpec:
+    keys = ("alpha", "alpha_range", "Kp", "Kv", "gravity_at_goal", "limits")
+    m = _mapping(node, path, keys)
+    matrix = partial(_matrix, n=n)
+    kp, kv = _optional(m, "Kp", path, matrix, None), _optional(m, "Kv", path, matrix, None)
+    if (kp is None) != (kv is None):
+        given, missing = ("Kp", "Kv") if kv is None else ("Kv", "Kp")
+        message = f"Kp and Kv are given together or not at all: {given} is given, {missing} is not"
+        raise _Invalid(_key(path, missing), message)
+    limits = _limits(_section(m, "limits"), _key(path, "limits"), n)
+    for key in ("kp_max", "kv_max"):
+        if kp is None and getattr(limits, key) is None:
+            message = "required when Kp and Kv are not given: synthesis needs a gain limit"
+            raise _Invalid(f"{path}.limits.{key}", message)
+    return ControllerSpec(
+        alpha=_optional(m, "alpha", path, _positive, None),
+        alpha_range=_optional(m, "alpha_range", path, _alpha_range, (0.1, 50.0)),
+        Kp=kp,
+        Kv=kv,
+        gravity_at_goal=_optional(m, "gravity_at_goal", path, _gravity_at_goal, "model"),
+        limits=limits,
+    )
+
+
+def _boolean(node: Any, path: str) -> bool:
+    if not isinstance(node, bool):
+        raise _Invalid(path, "expected true or false", node)
+    return node
+
+
+def _requirements(node: Any, path: str) -> Requirements:
+    m = _mapping(node, path, ("tracking_error", "asymptotic"))
+    return Requirements(
+        tracking_error=_optional(m, "tracking_error", path, _positive, None),
+        asymptotic=_optional(m, "asymptotic", path, _boolean, None),
+    )
+
+
+def _simulation(node: Any, path: str) -> SimulationSpec:
+    m = _mapping(node, path, ("duration", "runs", "seed"))
+    return SimulationSpec(
+        duration=_optional(m, "duration", path, _positive, 10.0),
+        runs=_optional(m, "runs", path, partial(_integer, minimum=1), 32),
+        seed=_optional(m, "seed", path, partial(_integer, minimum=0), 0),
+    )
+
+
+_NAME = re.compile(r"[A-Za-z0-9_-]+")
+_TOP = ("name", "description", "robot", "trajectory", "controller", "initial_error", "requirements")
+_TOP += ("simulation",)
+
+
+def _spec(data: Any) -> Spec:
+    if data is None:
+        raise _Invalid("", f"the spec is empty: expected a mapping with keys {', '.join(_TOP)}")
+    if not isinstance(data, dict):
+        raise _Invalid("", f"expected a mapping at the top level, with keys {', '.join(_TOP)}", data)
+    m = _mapping(data, "", _TOP, required=("name", "robot", "trajectory"))
+    name = m["name"]
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        hint = None if isinstance(name, str) else "write it in quotes"
+        raise _Invalid("name", "expected a name of letters, digits, '-' and '_'", name, hint)
+    description = m.get("description")
+    if description is not None and not isinstance(description, str):
+        raise _Invalid("description", "expected a string", description)
+    robot, joint_limits = _robot(m["robot"], "robot")
+    trajectory, visited = _trajectory(m["trajectory"], "trajectory", robot.n)
+    if joint_limits is not None:
+        _check_inside(visited, joint_limits, "trajectory")
+    return Spec(
+        name=name,
+        description=description or "",
+        robot=robot,
+        trajectory=trajectory,
+        controller=_controller(_section(m, "controller"), "controller", robot.n),
+        initial_error=_optional(m, "initial_error", "", _nonneg, 0.0),
+        requirements=_optional(m, "requirements", "", _requirements, Requirements()),
+        simulation=_optional(m, "simulation", "", _simulation, SimulationSpec()),
+    )
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Public API
+
+
+def parse_spec(text: str, file: str = "<string>") -> Spec:
+    """Validate a spec given as YAML text.
+
+    Parameters
+    ----------
+    text : the YAML of one spec (SPEC.md section 2), at most 1 MiB
+    file : the name used in error messages
+
+    Returns
+    -------
+    Spec : with ``source`` and ``sha256`` left empty (`load_spec` fills them)
+
+    Raises
+    ------
+    SpecError : for every invalid input, naming `file`, the key path, the value and what was expected
+    """
+    data = _read_yaml(text, file)
+    try:
+        return _spec(data)
+    except _Invalid as exc:
+        raise SpecError(file, exc.path, exc.message, _shown(exc.value), exc.hint) from None
+
+
+def load_spec(path: str | os.PathLike[str]) -> Spec:
+    """Read and validate a spec file.
+
+    Parameters
+    ----------
+    path : the spec's path; it is used as given in error messages and in ``Spec.source``
+
+    Returns
+    -------
+    Spec : with ``source`` the path and ``sha256`` the hex SHA-256 of the file's bytes
+
+    Raises
+    ------
+    SpecError : if the file is unreadable, larger than 1 MiB, not UTF-8 text, or an invalid spec
+    """
+    file = os.fsdecode(path)
+    too_big = f"the file is larger than {MAX_BYTES} bytes (1 MiB): is it really a spec?"
+    try:
+        if os.stat(path).st_size > MAX_BYTES:
+            raise SpecError(file, "", too_big)
+        with open(path, "rb") as stream:
+            data = stream.read(MAX_BYTES + 1)  # the file may be special (a pipe) or still growing
+    except OSError as exc:
+        raise SpecError(file, "", f"cannot read the spec: {exc.strerror or exc}") from None
+    if len(data) > MAX_BYTES:
+        raise SpecError(file, "", too_big)
+    if b"\x00" in data:
+        raise SpecError(file, "", "the file contains NUL bytes: a spec is a UTF-8 text file")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SpecError(
+            file, "", f"the file is not UTF-8 text (byte {exc.start} is {data[exc.start]:#04x})"
+        ) from None
+    spec = parse_spec(text, file)
+    return dataclasses.replace(spec, source=file, sha256=hashlib.sha256(data).hexdigest())

@@ -1,0 +1,199 @@
+"""The validated spec: frozen dataclasses, one per section of SPEC.md section 2.
+
+Every physical number that may be uncertain is an `Uncertain`; trajectory data, gains and limits are plain
+floats (they are chosen by the user, not measured).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Literal
+
+__all__ = [
+    "Uncertain",
+    "Link",
+    "Payload",
+    "Friction",
+    "PlanarRobot",
+    "Sinusoid",
+    "PointToPoint",
+    "TrajectoryBounds",
+    "Trajectory",
+    "Limits",
+    "ControllerSpec",
+    "Requirements",
+    "SimulationSpec",
+    "Spec",
+]
+
+
+@dataclass(frozen=True)
+class Uncertain:
+    """A physical number that the true robot may take anywhere in ``[lo, hi]`` (SPEC.md section 1).
+
+    ``nominal`` is the value the controller's model uses (the known part, subscript k). ``lo_exact`` and
+    ``hi_exact`` are the exact rationals of the decimals the user wrote, so rigorous bounds can enclose
+    them outward; ``lo``/``hi``/``nominal`` are the nearest doubles.
+    """
+
+    nominal: float
+    lo: float
+    hi: float
+    lo_exact: Fraction
+    hi_exact: Fraction
+
+    @staticmethod
+    def exact(value: float | Fraction) -> Uncertain:
+        q = Fraction(value)
+        return Uncertain(float(q), float(q), float(q), q, q)
+
+    @property
+    def is_exact(self) -> bool:
+        return self.lo_exact == self.hi_exact
+
+    def __str__(self) -> str:
+        if self.is_exact:
+            return f"{self.nominal:g}"
+        return f"{self.nominal:g} in [{self.lo:g}, {self.hi:g}]"
+
+
+@dataclass(frozen=True)
+class Link:
+    """One link of a planar arm: joint i rotates link i (SPEC.md section 2).
+
+    length : m; mass : kg; com_x, com_y : the centre of mass along the link and to its left, m;
+    inertia : about the centre of mass, about the axis normal to the plane, kg m^2.
+    """
+
+    length: Uncertain
+    mass: Uncertain
+    com_x: Uncertain
+    com_y: Uncertain
+    inertia: Uncertain
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A point mass (kg) at the tip of the last link."""
+
+    mass: Uncertain
+
+
+@dataclass(frozen=True)
+class Friction:
+    """F(qdot) = Fd qdot + Fs(qdot) + Td (paper eq. 1b).
+
+    viscous : per joint Fd_i, N m s/rad (may be uncertain); coulomb : per joint bound on |Fs_i|, N m;
+    disturbance : bound on ||Td||, N m.
+    """
+
+    viscous: tuple[Uncertain, ...]
+    coulomb: tuple[float, ...]
+    disturbance: float
+
+
+@dataclass(frozen=True)
+class PlanarRobot:
+    """An n-link planar arm; gravity acts along -y of the plane of motion (m/s^2, 0 = horizontal)."""
+
+    gravity: Uncertain
+    links: tuple[Link, ...]
+    payload: Payload | None
+    joint_limits: tuple[tuple[float, float], ...] | None
+    friction: Friction
+    kind: Literal["planar"] = "planar"
+
+    @property
+    def n(self) -> int:
+        return len(self.links)
+
+
+@dataclass(frozen=True)
+class Sinusoid:
+    """q_d,i(t) = offset_i + amplitude_i sin(omega_i t + phase_i); rad, rad/s."""
+
+    amplitude: tuple[float, ...]
+    omega: tuple[float, ...]
+    phase: tuple[float, ...]
+    offset: tuple[float, ...]
+    kind: Literal["sinusoid"] = "sinusoid"
+
+
+@dataclass(frozen=True)
+class PointToPoint:
+    """A quintic from ``start`` to ``goal`` in ``duration`` s, then holding ``goal`` (Theorem 2's setting)."""
+
+    start: tuple[float, ...]
+    goal: tuple[float, ...]
+    duration: float
+    kind: Literal["point-to-point"] = "point-to-point"
+
+
+@dataclass(frozen=True)
+class TrajectoryBounds:
+    """No explicit trajectory: sup ||qd_d|| (rad/s), sup ||qdd_d|| (rad/s^2) and a box of joint angles."""
+
+    velocity: float
+    acceleration: float
+    position: tuple[tuple[float, float], ...]
+    kind: Literal["bounds"] = "bounds"
+
+
+Trajectory = Sinusoid | PointToPoint | TrajectoryBounds
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Constraints for synthesis: lambda_max(Kp) <= kp_max, lambda_max(Kv) <= kv_max, per-joint |T_i| <= torque_i."""
+
+    kp_max: float | None = None
+    kv_max: float | None = None
+    torque: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """The controller of paper eq. (14); gains given (both) or synthesized (neither)."""
+
+    alpha: float | None = None
+    alpha_range: tuple[float, float] = (0.1, 50.0)
+    Kp: tuple[tuple[float, ...], ...] | None = None
+    Kv: tuple[tuple[float, ...], ...] | None = None
+    gravity_at_goal: Literal["model", "measured"] = "model"
+    limits: Limits = field(default_factory=Limits)
+
+    @property
+    def gains_given(self) -> bool:
+        return self.Kp is not None
+
+
+@dataclass(frozen=True)
+class Requirements:
+    """What `certify check` demands: a certified ultimate bound on ||E|| (rad), and/or Theorem 2."""
+
+    tracking_error: float | None = None
+    asymptotic: bool | None = None
+
+
+@dataclass(frozen=True)
+class SimulationSpec:
+    duration: float = 10.0
+    runs: int = 32
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A whole validated spec; ``source`` is the file it came from and ``sha256`` its bytes' hash."""
+
+    name: str
+    description: str
+    robot: PlanarRobot
+    trajectory: Trajectory
+    controller: ControllerSpec
+    initial_error: float
+    requirements: Requirements
+    simulation: SimulationSpec
+    source: str = ""
+    sha256: str = ""

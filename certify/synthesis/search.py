@@ -1,0 +1,293 @@
+"""Gain synthesis: an outer search over alpha around the SDPs of `certify.synthesis.sdp`.
+
+For each alpha the SDP maximises ``t <= s3``; the margin ``xi1 = s3 - beta3 - lambda2 m3 - beta1`` (16b)
+is then evaluated in verified arithmetic on the re-checked gains, so the search compares proven margins,
+never solver values. The alpha search is a log-spaced grid over ``alpha_range`` refined by golden-section
+search around the best grid point (xi1 is concave-like in alpha, but the grid keeps a kink or a second
+peak from fooling the refinement). With torque limits, the certified set that the torque constraint
+depends on is itself a function of the gains: a fixed-point iteration on (||E||, ||S||) bounds runs at
+each alpha, and only designs whose own envelope meets the limits are kept.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..bounds.constants import Constants
+from ..bounds.lemma import GainSpectrum, Lemma, Ultimate, lemma, torque_bound, ultimate
+from ..errors import SolverFailure
+from ..spec.types import Limits
+from .recheck import Recheck, clean_gains, recheck
+from .sdp import GainProblem, Solved
+
+__all__ = ["Design", "AlphaPoint", "TorqueCheck", "evaluate_design", "synthesize", "best_alpha_for_gains"]
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class TorqueCheck:
+    """Per-joint bound on |T_i| over the certified set against the limits."""
+
+    limits: tuple[float, ...]
+    bound: tuple[float, ...]
+    e_max: float
+    s_max: float
+    within: bool
+
+
+@dataclass(frozen=True)
+class Design:
+    """A controller (alpha, Kp, Kv) with its verified Lemma and Theorem 1 numbers."""
+
+    alpha: float
+    Kp: np.ndarray
+    Kv: np.ndarray
+    source: str  # "synthesized" | "given"
+    lemma: Lemma
+    ultimate: Ultimate
+    torque: TorqueCheck | None
+    recheck: Recheck | None
+
+    @property
+    def ok(self) -> bool:
+        """Theorem 1 holds, covers the initial error, and the torque stays within its limits."""
+        torque_ok = self.torque is None or self.torque.within
+        return self.ultimate.holds and self.ultimate.initial_error_covered and torque_ok
+
+
+@dataclass(frozen=True)
+class AlphaPoint:
+    """One alpha of the search: the verified xi1 and ultimate bound on ||E|| (None where no design)."""
+
+    alpha: float
+    xi1: float | None
+    ultimate_E: float | None
+    status: str
+
+
+def evaluate_design(
+    constants: Constants,
+    alpha: float,
+    Kp: np.ndarray,
+    Kv: np.ndarray,
+    initial_error: float,
+    limits: Limits,
+    source: str,
+    rc: Recheck | None = None,
+    spectrum: GainSpectrum | None = None,
+) -> Design:
+    """Verified Lemma, Theorem 1 and torque check for exact gains."""
+    if spectrum is None:
+        rc_, spectrum = recheck(Kp, Kv, alpha, limits.kp_max, limits.kv_max, None)
+        rc = rc if rc is not None else rc_
+    lem = lemma(constants, alpha, spectrum)
+    ult = ultimate(lem, constants.radius, constants.m1.bound, initial_error)
+    torque = None
+    if limits.torque is not None:
+        e = ult.envelope_E if ult.envelope_E is not None else math.inf
+        s = ult.envelope_S if ult.envelope_S is not None else math.inf
+        if math.isfinite(e) and math.isfinite(s):
+            tb = torque_bound(constants, alpha, Kp, Kv, e, s)
+            within = bool(np.all(tb <= np.array(limits.torque)))
+        else:
+            tb, within = np.full(len(Kp), math.inf), False
+        torque = TorqueCheck(tuple(limits.torque), tuple(float(x) for x in tb), e, s, within)
+    return Design(alpha, Kp, Kv, source, lem, ult, torque, rc)
+
+
+def _rank(d: Design | None) -> tuple:
+    """Designs compare by: certifies everything, then Theorem 1 holds, then margin xi1."""
+    if d is None:
+        return (False, False, -math.inf)
+    return (d.ok, d.ultimate.holds, d.lemma.xi1)
+
+
+def _score(d: Design | None) -> float:
+    """What the alpha search maximises: xi1 of designs that certify, far above any that do not."""
+    if d is None:
+        return -math.inf
+    return d.lemma.xi1 if d.ok else d.lemma.xi1 - 1e12
+
+
+def _finish(
+    sol: Solved, constants: Constants, alpha: float, limits: Limits, initial_error: float
+) -> Design | None:
+    """Clean, re-check and evaluate one solver answer."""
+    try:
+        Kp = clean_gains(sol.Kp, limits.kp_max)
+        Kv = clean_gains(sol.Kv, limits.kv_max)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+        return None
+    rc, sp = recheck(Kp, Kv, alpha, limits.kp_max, limits.kv_max, sol.t)
+    if not rc.passed:
+        return None
+    return evaluate_design(constants, alpha, Kp, Kv, initial_error, limits, "synthesized", rc, sp)
+
+
+def _at_alpha(
+    problem: GainProblem, constants: Constants, alpha: float, limits: Limits, initial_error: float
+) -> tuple[Design | None, str]:
+    """The best verified design at one alpha, and a status ("ok", "infeasible", "undecided ...")."""
+    if not problem.has_torque:
+        first, candidates = problem.solve(alpha)
+        if first.status != "ok":
+            return None, first.detail or first.status
+        designs = [_finish(c, constants, alpha, limits, initial_error) for c in candidates or [first]]
+        best = max(designs, key=lambda d: (_rank(d), -(d.ultimate.ultimate_E or math.inf) if d else 0))
+        return best, "ok" if best is not None else "re-check failed"
+    # torque limits: fixed point on the envelope (e, s) the torque constraint is posed on
+    zero = np.zeros((problem.n, problem.n))
+    e = s = None
+    best: Design | None = None
+    status = "infeasible"
+    for _ in range(8):
+        if e is None:  # start from the envelope of the design without torque limits
+            free = GainProblem(problem.n, limits.kp_max, limits.kv_max, None, problem.scalar)
+            first, cands = free.solve(alpha)
+            if first.status != "ok":
+                return None, first.detail or first.status
+            d0 = _finish((cands or [first])[-1], constants, alpha, limits, initial_error)
+            if d0 is None or d0.ultimate.envelope_E is None or not d0.ultimate.holds:
+                return d0, "no certified design without torque limits"
+            if d0.ok:
+                return d0, "ok"
+            e, s = d0.ultimate.envelope_E, d0.ultimate.envelope_S
+        budget = np.array(limits.torque) - torque_bound(constants, alpha, zero, zero, e, s)
+        first, cands = problem.solve(alpha, e=e, s=s, budget=budget)
+        if first.status != "ok":
+            status = first.detail or first.status
+            e, s = e * 0.7, s * 0.7  # the guess was too pessimistic; the envelope shrinks with the gains
+            continue
+        for c in cands or [first]:
+            d = _finish(c, constants, alpha, limits, initial_error)
+            if _rank(d) > _rank(best):
+                best = d
+        if best is not None and best.ok:
+            return best, "ok"
+        pick = best if best is not None and best.ultimate.envelope_E is not None else None
+        if pick is None:
+            break
+        e, s = pick.ultimate.envelope_E * 1.02, pick.ultimate.envelope_S * 1.02
+        status = "torque limits not met at the envelope of the gains"
+    return best, status
+
+
+def _alpha_grid(lo: float, hi: float, count: int) -> np.ndarray:
+    if lo == hi:
+        return np.array([lo])
+    return np.geomspace(lo, hi, count)
+
+
+def _golden(f: Callable[[float], float], a: float, b: float, iters: int = 18) -> None:
+    """Golden-section search on log(alpha) in [a, b]; f records its own evaluations."""
+    g = (math.sqrt(5) - 1) / 2
+    la, lb = math.log(a), math.log(b)
+    x1, x2 = lb - g * (lb - la), la + g * (lb - la)
+    f1, f2 = f(math.exp(x1)), f(math.exp(x2))
+    for _ in range(iters):
+        if f1 >= f2:
+            lb, x2, f2 = x2, x1, f1
+            x1 = lb - g * (lb - la)
+            f1 = f(math.exp(x1))
+        else:
+            la, x1, f1 = x1, x2, f2
+            x2 = la + g * (lb - la)
+            f2 = f(math.exp(x2))
+
+
+def synthesize(
+    constants: Constants,
+    n: int,
+    limits: Limits,
+    alpha_range: tuple[float, float],
+    initial_error: float,
+    *,
+    alpha: float | None = None,
+    scalar: bool = False,
+    alpha_below: float | None = None,
+    grid: int = 33,
+    progress: Progress | None = None,
+) -> tuple[Design | None, tuple[AlphaPoint, ...]]:
+    """Maximise the verified margin xi1 over alpha and the gains (MATH.md section 5).
+
+    Parameters
+    ----------
+    alpha : fixed alpha (the spec's), else searched over ``alpha_range``
+    scalar : scalar gains (the restriction of [6])
+    alpha_below : an exclusive upper limit on alpha ([6] needs alpha < 1)
+
+    Returns the best design (None when no alpha gives one) and every alpha tried. Raises `SolverFailure`
+    when the solver left every alpha undecided.
+    """
+    say = progress or (lambda _m: None)
+    problem = GainProblem(n, limits.kp_max, limits.kv_max, limits.torque, scalar)
+    lo, hi = (alpha, alpha) if alpha is not None else alpha_range
+    if alpha_below is not None:
+        hi = min(hi, alpha_below * (1 - 1e-6))
+        if lo >= hi:
+            return None, ()
+    points: dict[float, AlphaPoint] = {}
+    designs: dict[float, Design] = {}
+
+    def score(a: float) -> float:
+        if a in points:
+            return _score(designs.get(a))
+        d, status = _at_alpha(problem, constants, a, limits, initial_error)
+        points[a] = AlphaPoint(a, d.lemma.xi1 if d else None, d.ultimate.ultimate_E if d else None, status)
+        if d is not None:
+            designs[a] = d
+        return _score(d)
+
+    grid_alphas = _alpha_grid(lo, hi, grid)
+    for i, a in enumerate(grid_alphas):
+        score(float(a))
+        if i % 8 == 0:
+            say(f"synthesis: alpha {i + 1}/{len(grid_alphas)}")
+    if len(grid_alphas) > 1:
+        k = int(np.argmax([score(float(a)) for a in grid_alphas]))
+        if score(float(grid_alphas[k])) > -math.inf:
+            _golden(score, float(grid_alphas[max(k - 1, 0)]), float(grid_alphas[min(k + 1, len(grid_alphas) - 1)]))
+    if not designs:
+        if all(p.status.startswith("undecided") for p in points.values()):
+            raise SolverFailure(
+                "the SDP solver left every alpha undecided: " + "; ".join(sorted({p.status for p in points.values()}))
+            )
+        return None, tuple(points[a] for a in sorted(points))
+    best = max(designs.values(), key=lambda d: (_rank(d), -(d.ultimate.ultimate_E or math.inf)))
+    return best, tuple(points[a] for a in sorted(points))
+
+
+def best_alpha_for_gains(
+    constants: Constants,
+    Kp: np.ndarray,
+    Kv: np.ndarray,
+    limits: Limits,
+    alpha_range: tuple[float, float],
+    initial_error: float,
+    grid: int = 33,
+) -> tuple[Design, tuple[AlphaPoint, ...]]:
+    """Given gains without alpha: the alpha in ``alpha_range`` with the best verified design."""
+    rc, sp = recheck(Kp, Kv, 1.0, None, None, None)
+    points = {}
+
+    def score(a: float) -> float:
+        if a not in points:
+            d = evaluate_design(constants, a, Kp, Kv, initial_error, limits, "given", None, sp)
+            points[a] = d
+        return _score(points[a])
+
+    alphas = _alpha_grid(*alpha_range, grid)
+    vals = [score(float(a)) for a in alphas]
+    k = int(np.argmax(vals))
+    if len(alphas) > 1:
+        _golden(score, float(alphas[max(k - 1, 0)]), float(alphas[min(k + 1, len(alphas) - 1)]))
+    best = max(points.values(), key=lambda d: (_rank(d), -(d.ultimate.ultimate_E or math.inf)))
+    pts = tuple(
+        AlphaPoint(a, d.lemma.xi1, d.ultimate.ultimate_E, "ok") for a, d in sorted(points.items())
+    )
+    return best, pts
