@@ -176,7 +176,7 @@ class _Loader(yaml.SafeLoader):
                 key = self.construct_object(key_node, deep=deep)
                 if isinstance(key, Hashable):  # unhashable keys are refused by SafeConstructor
                     if key in seen:
-                        raise _Refused(f"duplicate key {_shown(key)!r}", key_node.start_mark)
+                        raise _Refused(f"duplicate key '{_brief(key)}'", key_node.start_mark)
                     seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
@@ -245,6 +245,12 @@ def _shown(value: Any) -> Any:
     return value
 
 
+def _brief(key: object) -> str:
+    """A mapping key for a path or message, cut short when long."""
+    text = str(_shown(key))
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def _key(path: str, key: object) -> str:
     return f"{path}.{key}" if path else str(key)
 
@@ -259,13 +265,20 @@ def _mapping(node: Any, path: str, allowed: Sequence[str], required: Sequence[st
         raise _Invalid(path, f"expected a mapping with keys {', '.join(allowed)}", node)
     for key in node:
         if key not in allowed:
-            close = difflib.get_close_matches(str(key), allowed, n=1)
+            close = difflib.get_close_matches(_brief(key), allowed, n=1)
             hint = f"did you mean '{close[0]}'?" if close else f"allowed keys: {', '.join(allowed)}"
-            raise _Invalid(_key(path, key), f"unknown key '{key}'", hint=hint)
+            raise _Invalid(_key(path, _brief(key)), f"unknown key '{_brief(key)}'", hint=hint)
     for key in required:
         if key not in node:
             raise _Invalid(_key(path, key), f"missing required key '{key}'")
     return node
+
+
+def _required(m: dict[Any, Any], key: str, path: str) -> Any:
+    """``m[key]``; a section's missing keys are reported in turn, after the problems of earlier keys."""
+    if key not in m:
+        raise _Invalid(_key(path, key), f"missing required key '{key}'")
+    return m[key]
 
 
 def _optional(m: dict[Any, Any], key: str, path: str, parse: Callable[[Any, str], T], default: T) -> T:
@@ -475,16 +488,16 @@ def _robot(node: Any, path: str) -> tuple[PlanarRobot, tuple[Interval, ...] | No
         message = f"robot kind '{kind}' is not supported yet: this version reads planar arms"
         raise _Invalid(_key(path, "kind"), message)
     keys = ("kind", "gravity", "links", "payload", "joint_limits", "friction")
-    m = _mapping(node, path, keys, required=("kind", "gravity", "links"))
-    links_path = _key(path, "links")
-    if not isinstance(m["links"], list) or not 1 <= len(m["links"]) <= MAX_LINKS:
-        raise _Invalid(links_path, f"expected a list of 1 to {MAX_LINKS} links, base to tip", m["links"])
-    links = tuple(_link(link, f"{links_path}[{i}]") for i, link in enumerate(m["links"]))
+    m = _mapping(node, path, keys)
+    gravity = _uncertain(_required(m, "gravity", path), _key(path, "gravity"), "nonneg")
+    links, links_path = _required(m, "links", path), _key(path, "links")
+    if not isinstance(links, list) or not 1 <= len(links) <= MAX_LINKS:
+        raise _Invalid(links_path, f"expected a list of 1 to {MAX_LINKS} links, base to tip", links)
     n = len(links)
     limits = _optional(m, "joint_limits", path, _per_joint(n, _limit_pair), None)
     robot = PlanarRobot(
-        gravity=_uncertain(m["gravity"], _key(path, "gravity"), "nonneg"),
-        links=links,
+        gravity=gravity,
+        links=tuple(_link(link, f"{links_path}[{i}]") for i, link in enumerate(links)),
         payload=_optional(m, "payload", path, _payload, None),
         joint_limits=None if limits is None else tuple(_float_pair(pair) for pair in limits),
         friction=_friction(_section(m, "friction"), _key(path, "friction"), n),
@@ -614,16 +627,16 @@ def _spec(data: Any) -> Spec:
         raise _Invalid("", f"the spec is empty: expected a mapping with keys {', '.join(_TOP)}")
     if not isinstance(data, dict):
         raise _Invalid("", f"expected a mapping at the top level, with keys {', '.join(_TOP)}", data)
-    m = _mapping(data, "", _TOP, required=("name", "robot", "trajectory"))
-    name = m["name"]
+    m = _mapping(data, "", _TOP)
+    name = _required(m, "name", "")
     if not isinstance(name, str) or not _NAME.fullmatch(name):
         hint = None if isinstance(name, str) else "write it in quotes"
         raise _Invalid("name", "expected a name of letters, digits, '-' and '_'", name, hint)
     description = m.get("description")
     if description is not None and not isinstance(description, str):
         raise _Invalid("description", "expected a string", description)
-    robot, joint_limits = _robot(m["robot"], "robot")
-    trajectory, visited = _trajectory(m["trajectory"], "trajectory", robot.n)
+    robot, joint_limits = _robot(_required(m, "robot", ""), "robot")
+    trajectory, visited = _trajectory(_required(m, "trajectory", ""), "trajectory", robot.n)
     if joint_limits is not None:
         _check_inside(visited, joint_limits, "trajectory")
     return Spec(

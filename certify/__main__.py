@@ -1,0 +1,5 @@
+"""``python -m certify`` is the ``certify`` command."""
+
+from .cli import main
+
+raise SystemExit(main())

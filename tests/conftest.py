@@ -1,0 +1,25 @@
+"""Shared fixtures: the shipped problems and one fast run of each, cached for the session."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBLEMS = sorted((ROOT / "problems").glob("*.yaml"))
+
+
+@functools.cache
+def fast_outcome(name: str):
+    """`certify.pipeline.run(..., fast=True)` on problems/NAME.yaml, computed once per session."""
+    from certify.pipeline import run
+    from certify.spec import load_spec
+
+    return run(load_spec(ROOT / "problems" / f"{name}.yaml"), fast=True)
+
+
+@pytest.fixture(params=[p.stem for p in PROBLEMS])
+def problem(request) -> str:
+    return request.param

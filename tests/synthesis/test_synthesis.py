@@ -1,0 +1,127 @@
+"""Synthesis: the SDP never loses to a grid search, solver failures never become proofs, re-check works."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import cvxpy as cp
+import numpy as np
+import pytest
+
+from certify.errors import SolverFailure
+from certify.spec.types import Limits
+from certify.synthesis import evaluate_design, synthesize
+from certify.synthesis.recheck import clean_gains, recheck
+from tests.conftest import fast_outcome
+
+
+def _grid_best_scalar(out, alphas, steps=15):
+    """Best verified xi1 of scalar designs (Kp = p I, Kv = v I) over a grid, at each alpha."""
+    spec, c = out.spec, out.constants
+    lim = spec.controller.limits
+    n = spec.robot.n
+    best = {}
+    for a in alphas:
+        top = -np.inf
+        for p in np.linspace(lim.kp_max / steps, lim.kp_max, steps):
+            for v in np.linspace(lim.kv_max / steps, lim.kv_max, steps):
+                d = evaluate_design(c, a, p * np.eye(n), v * np.eye(n), spec.initial_error, lim, "grid")
+                if d.ok:
+                    top = max(top, d.lemma.xi1)
+        best[a] = top
+    return best
+
+
+def test_sdp_never_loses_to_grid_search(problem):
+    out = fast_outcome(problem)
+    assert out.design is not None
+    lo, hi = out.spec.controller.alpha_range
+    alphas = np.geomspace(lo, hi, 9)
+    grid = _grid_best_scalar(out, alphas, steps=8)
+    finite = [v for v in grid.values() if np.isfinite(v)]
+    if not finite:
+        pytest.skip("no scalar design certifies at any grid alpha")
+    best_grid = max(finite)
+    # the synthesized margin is at least the best grid design's, up to the SDP's solve tolerance
+    assert out.design.lemma.xi1 >= best_grid - 1e-5 * max(1.0, abs(best_grid))
+
+
+def test_sdp_at_fixed_alpha_matches_closed_form():
+    """Without torque limits the optimum of t is min(alpha kp_max, kv_max) (MATH.md section 5)."""
+    out = fast_outcome("planar2-payload")
+    lim = out.spec.controller.limits
+    for a in (0.1, 0.25, 1.0, 3.0):
+        d, _ = synthesize(out.constants, 2, lim, (a, a), 0.0, alpha=a)
+        assert d is not None
+        assert d.lemma.s3 == pytest.approx(min(a * lim.kp_max, lim.kv_max), rel=1e-6)
+        assert d.recheck.passed and d.recheck.kp_limit >= 0 and d.recheck.kv_limit >= 0
+
+
+def test_addendum_beats_baseline_when_alpha_above_one_pays():
+    """Slotine-Li with kv_max > kp_max: the best alpha is > 1, which [6] forbids (MATH.md section 6)."""
+    out = fast_outcome("slotine-li-2link")
+    assert out.design.alpha > 1.0
+    base = out.baseline.design
+    assert base is not None and base.alpha < 1.0
+    assert out.design.lemma.xi1 > 2 * base.lemma.xi1
+    assert np.allclose(base.Kp, base.Kp[0, 0] * np.eye(2)) and np.allclose(base.Kv, base.Kv[0, 0] * np.eye(2))
+
+
+def test_torque_limits_are_respected_when_feasible():
+    out = fast_outcome("planar2-payload")
+    c = out.constants
+    # feedforward constants are only computed with torque limits: recompute them via a spec copy
+    from certify.bounds import Budget, estimate_constants, operating_set
+
+    ctrl = dataclasses.replace(out.spec.controller, limits=Limits(400.0, 100.0, (5000.0, 4000.0)))
+    spec = dataclasses.replace(out.spec, controller=ctrl)
+    c = estimate_constants(spec, out.arm, out.trajectory, operating_set(spec.robot, out.trajectory), budget=Budget.fast())
+    d, _ = synthesize(c, 2, ctrl.limits, ctrl.alpha_range, spec.initial_error, grid=9)
+    assert d is not None and d.ok
+    assert all(b <= lim for b, lim in zip(d.torque.bound, d.torque.limits))
+    # tight limits: never a design that claims to be within them while its bound says otherwise
+    tight = Limits(400.0, 100.0, (20.0, 10.0))
+    d2, pts = synthesize(c, 2, tight, ctrl.alpha_range, spec.initial_error, grid=5)
+    if d2 is not None and d2.torque is not None:
+        assert d2.torque.within == all(b <= lim for b, lim in zip(d2.torque.bound, d2.torque.limits))
+        assert not d2.ok or d2.torque.within
+
+
+@pytest.mark.parametrize("failure", ["raise", "infeasible", "inaccurate-garbage"])
+def test_solver_outcomes_never_become_a_proof(monkeypatch, failure):
+    out = fast_outcome("planar2-payload")
+    lim = out.spec.controller.limits
+
+    def fake_solve(self, *args, **kwargs):
+        if failure == "raise":
+            raise cp.error.SolverError("Solver 'CLARABEL' failed: InsufficientProgress")
+        for v in self.variables():
+            v.value = np.full(v.shape, 1e6) if v.shape else 1e6  # nonsense, far outside the limits
+        self._status = cp.INFEASIBLE if failure == "infeasible" else cp.OPTIMAL_INACCURATE
+        return 0.0
+
+    monkeypatch.setattr(cp.Problem, "solve", fake_solve)
+    monkeypatch.setattr(cp.Problem, "status", property(lambda self: self._status))
+    if failure == "raise":
+        with pytest.raises(SolverFailure):
+            synthesize(out.constants, 2, lim, (0.1, 10.0), 0.05, grid=5)
+        return
+    d, pts = synthesize(out.constants, 2, lim, (0.1, 10.0), 0.05, grid=5)
+    if d is not None:  # garbage was cleaned into the limits and verified, or nothing was returned
+        assert d.recheck.passed
+        assert d.recheck.kp_limit >= 0 and d.recheck.kv_limit >= 0
+        assert d.lemma.kp_max <= lim.kp_max and d.lemma.kv_max <= lim.kv_max
+
+
+def test_clean_gains_scales_into_the_limit_and_symmetrizes():
+    K = np.array([[400.0000001, 1e-3], [1e-3 + 1e-12, 399.99]])
+    C = clean_gains(K, 400.0)
+    assert np.array_equal(C, C.T)
+    rc, sp = recheck(C, C, 1.0, 400.0, 400.0, None)
+    assert rc.passed and sp.kp_max[1] <= 400.0
+
+
+def test_recheck_rejects_indefinite_gains():
+    K = np.array([[1.0, 2.0], [2.0, 1.0]])  # eigenvalues 3 and -1
+    rc, _ = recheck(K, np.eye(2), 1.0, 10.0, 10.0, None)
+    assert not rc.passed and rc.Kp_pd < 0

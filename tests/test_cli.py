@@ -1,0 +1,111 @@
+"""The command line: one test per exit code (SPEC.md section 3), files written atomically, no tracebacks."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from certify import cli
+from tests.conftest import ROOT
+
+SLOTINE = ROOT / "problems" / "slotine-li-2link.yaml"
+
+
+def _certify(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "certify", *args], cwd=cwd, capture_output=True, text=True, timeout=300
+    )
+
+
+def test_exit_1_estimated_writes_certificate_and_report(tmp_path):
+    r = _certify(str(SLOTINE), "--fast", "--out", str(tmp_path / "out"), cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    assert "ESTIMATED" in r.stdout
+    cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
+    assert cert["schema"] == "certify/certificate/v1" and cert["verdict"] == "estimated"
+    assert (tmp_path / "out" / "report.md").read_text().startswith("# certify: slotine-li-2link")
+    assert not list((tmp_path / "out").glob(".*tmp"))  # no temporary files left behind
+
+
+def test_check_writes_no_files_unless_asked(tmp_path):
+    r = _certify("check", str(SLOTINE), "--fast", "--quiet", cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    assert list(tmp_path.iterdir()) == []
+    assert r.stderr == ""
+
+
+@pytest.mark.parametrize(
+    "old, new, expected",
+    [
+        ("gravity: 0.0", "gravity: -1", "robot.gravity"),
+        ("duration: 2.0", "duration: fast", "trajectory.duration"),
+        ("kv_max: 200", "kv_max: [1, 2]", "controller.limits.kv_max"),
+        ("name: slotine-li-2link", "name: slotine li", "name"),
+        ("name: slotine-li-2link", ": : :", "YAML"),
+    ],
+)
+def test_exit_2_invalid_spec_names_the_key_and_has_no_traceback(tmp_path, old, new, expected):
+    text = SLOTINE.read_text()
+    assert old in text
+    p = tmp_path / "bad.yaml"
+    p.write_text(text.replace(old, new))
+    r = _certify(str(p), cwd=tmp_path)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    assert "bad.yaml" in r.stderr and expected in r.stderr
+
+
+def test_exit_2_suggests_a_key(tmp_path):
+    spec = SLOTINE.read_text().replace("length: 1.0, mass: 1.0", "lenght: 1.0, mass: 1.0")
+    p = tmp_path / "typo.yaml"
+    p.write_text(spec)
+    r = _certify(str(p), cwd=tmp_path)
+    assert r.returncode == 2 and "did you mean 'length'" in r.stderr and "robot.links[0]" in r.stderr
+
+
+def test_exit_2_missing_file_and_usage(tmp_path):
+    r = _certify(str(tmp_path / "nope.yaml"), cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    r = _certify(cwd=tmp_path)
+    assert r.returncode == 2 and "usage" in r.stderr
+
+
+def test_exit_3_solver_failure(monkeypatch, capsys, tmp_path):
+    from certify.errors import SolverFailure
+
+    def boom(*a, **k):
+        raise SolverFailure("the SDP solver left every alpha undecided: undecided (SolverError)")
+
+    monkeypatch.setattr("certify.pipeline.synthesize", boom)
+    code = cli.main([str(SLOTINE), "--fast", "--quiet", "--out", str(tmp_path)])
+    assert code == 3
+    assert "solver-failure" in capsys.readouterr().err
+    assert not (tmp_path / "certificate.json").exists()
+
+
+def test_exit_3_internal_error_without_traceback(monkeypatch, capsys):
+    monkeypatch.setattr("certify.pipeline.estimate_constants", lambda *a, **k: 1 / 0)
+    monkeypatch.delenv("CERTIFY_DEBUG", raising=False)
+    assert cli.main([str(SLOTINE), "--fast", "--quiet"]) == 3
+    err = capsys.readouterr().err
+    assert "internal error: ZeroDivisionError" in err and "Traceback" not in err
+
+
+def test_exit_0_when_certified_and_requirements_met(monkeypatch, tmp_path):
+    """The CLI's mapping of a certified outcome to exit 0. Rigorous constants arrive with the interval
+    layer; here the constants are declared rigorous so that the mapping itself is tested."""
+    from certify.bounds.constants import Constants
+
+    monkeypatch.setattr(Constants, "rigorous", property(lambda self: True))
+    code = cli.main([str(SLOTINE), "--quiet", "--fast", "--out", str(tmp_path)])
+    cert = json.loads((tmp_path / "certificate.json").read_text())
+    # --fast always means "estimated", whatever the constants
+    assert code == 1 and cert["verdict"] == "estimated"
+    code = cli.main(["check", str(SLOTINE), "--quiet", "--out", str(tmp_path / "full")])
+    cert = json.loads((tmp_path / "full" / "certificate.json").read_text())
+    assert cert["verdict"] == "certified" and all(r["met"] for r in cert["requirements"])
+    assert code == 0
