@@ -6,7 +6,10 @@ anything that is not one small, single, UTF-8 YAML document. The `_spec` family 
 a key path in hand and builds a `Spec`; every problem is a `SpecError` naming the file, the key path
 (``robot.links[1].mass``), the value and what was expected (SPEC.md sections 1 and 2).
 
-An optional key whose value is ``null`` counts as absent.
+Conventions: an optional key whose value is ``null`` counts as absent. Numbers are decimal only (``1e-3``
+is a number as in YAML 1.2; YAML 1.1's ``0x10``, ``0o7`` and ``1:30`` are text, so they are refused where a
+number goes); a quoted number is text. Errors come in the order of the spec: a section's unknown keys, then
+its entries in turn, a missing required key being reported when its turn comes.
 """
 
 from __future__ import annotations
@@ -493,11 +496,12 @@ def _robot(node: Any, path: str) -> tuple[PlanarRobot, tuple[Interval, ...] | No
     links, links_path = _required(m, "links", path), _key(path, "links")
     if not isinstance(links, list) or not 1 <= len(links) <= MAX_LINKS:
         raise _Invalid(links_path, f"expected a list of 1 to {MAX_LINKS} links, base to tip", links)
-    n = len(links)
+    parsed = tuple(_link(link, f"{links_path}[{i}]") for i, link in enumerate(links))
+    n = len(parsed)
     limits = _optional(m, "joint_limits", path, _per_joint(n, _limit_pair), None)
     robot = PlanarRobot(
         gravity=gravity,
-        links=tuple(_link(link, f"{links_path}[{i}]") for i, link in enumerate(links)),
+        links=parsed,
         payload=_optional(m, "payload", path, _payload, None),
         joint_limits=None if limits is None else tuple(_float_pair(pair) for pair in limits),
         friction=_friction(_section(m, "friction"), _key(path, "friction"), n),
