@@ -1,0 +1,62 @@
+"""The orchestrator's paths: given gains (with and without alpha), measured gravity at the goal."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from certify.pipeline import run
+from certify.spec import parse_spec
+from tests.conftest import ROOT
+
+VERTICAL_P2P = """
+name: vertical-p2p
+robot:
+  kind: planar
+  gravity: 9.81
+  links:
+    - {length: 0.5, mass: 2.0, com: 0.25, inertia: 0.0417}
+    - {length: 0.4, mass: 1.5, com: 0.2, inertia: 0.02}
+  payload: {mass: [0.0, 1.0]}
+trajectory: {kind: point-to-point, start: [0.0, 0.0], goal: [0.5, 0.5], duration: 2.0}
+controller:
+  gravity_at_goal: GRAVITY
+  limits: {kp_max: 400, kv_max: 100}
+initial_error: 0.01
+"""
+
+
+def test_given_gains_and_alpha_are_used_as_given():
+    text = (ROOT / "problems" / "planar2-payload.yaml").read_text().replace(
+        "  alpha_range: [0.1, 50.0]", "  alpha: 0.5\n  Kp: [[300, 10], [10, 250]]\n  Kv: [[80, 0], [0, 90]]"
+    )
+    out = run(parse_spec(text, "given.yaml"), fast=True)
+    assert out.design.source == "given" and out.design.alpha == 0.5
+    assert np.array_equal(out.design.Kp, [[300, 10], [10, 250]])
+    assert out.search == ()
+    ev = np.linalg.eigvalsh(out.design.Kp)
+    assert out.theorem1.s3 <= min(0.5 * ev[0], 80.0) + 1e-9
+
+
+def test_given_gains_without_alpha_search_alpha():
+    text = (ROOT / "problems" / "planar2-payload.yaml").read_text().replace(
+        "  alpha_range: [0.1, 50.0]", "  alpha_range: [0.1, 5.0]\n  Kp: [[300, 0], [0, 300]]\n  Kv: [[60, 0], [0, 60]]"
+    )
+    out = run(parse_spec(text, "given.yaml"), fast=True)
+    assert out.design.source == "given" and 0.1 <= out.design.alpha <= 5.0
+    assert len(out.search) > 10
+    best = max(p.xi1 for p in out.search)
+    assert out.design.lemma.xi1 == best  # the best alpha tried is the one reported
+    # s3 = min(300 alpha, 60) peaks at alpha = 0.2
+    assert abs(out.design.alpha - 0.2) < 0.02
+
+
+def test_measured_gravity_makes_theorem2_applicable():
+    model = run(parse_spec(VERTICAL_P2P.replace("GRAVITY", "model"), "m.yaml"), fast=True)
+    assert not model.theorem2.applicable
+    assert any("gravity at the goal" in r for r in model.theorem2.reasons)
+    measured = run(parse_spec(VERTICAL_P2P.replace("GRAVITY", "measured"), "m.yaml"), fast=True)
+    assert measured.theorem2.applicable, measured.theorem2.reasons
+    # with the goal's static torque compensated, the remaining gravity error is G_u(q) - G_u(goal): it
+    # vanishes at the goal but can reach up to twice g_u elsewhere
+    assert 0 < measured.constants.g_u.sampled <= 2 * model.constants.g_u.sampled + 1e-9
+    assert measured.constants.L_g.sampled > 0
