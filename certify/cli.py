@@ -45,6 +45,10 @@ def _parser(check: bool) -> argparse.ArgumentParser:
     p.add_argument("spec", help="the robot spec (YAML)")
     p.add_argument("--out", metavar="DIR", help="output folder" + ("" if check else " (default reports/NAME/)"))
     p.add_argument("--fast", action="store_true", help="sampled constants with a small budget: an estimate, never a proof")
+    p.add_argument("--tol", type=float, default=0.01, metavar="T",
+                   help="branch and bound stops when bound/sampled - 1 <= T for every constant (default 0.01)")
+    p.add_argument("--budget", type=float, default=15.0, metavar="S",
+                   help="seconds of branch and bound per constant at most (default 15)")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     p.add_argument("--version", action="version", version=f"certify {__version__}")
     return p
@@ -94,6 +98,7 @@ def _run(argv: list[str]) -> int:
     say = (lambda _m: None) if args.quiet else (lambda m: print(f"[certify] {m}", file=sys.stderr, flush=True))
 
     # imported here so that `certify --help` answers at once
+    from .bounds.rigorous import BBSettings
     from .certificate import certificate, dumps
     from .pipeline import run
     from .report import render_markdown
@@ -102,7 +107,11 @@ def _run(argv: list[str]) -> int:
     t0 = time.perf_counter()
     spec = load_spec(args.spec)
     say(f"spec {args.spec}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'")
-    outcome = run(spec, fast=args.fast, progress=say)
+    if not (0 < args.tol < 1) or not args.budget > 0:
+        raise SpecError("<command line>", "--tol" if not (0 < args.tol < 1) else "--budget",
+                        "expected 0 < tol < 1 and budget > 0 seconds", args.tol if not (0 < args.tol < 1) else args.budget)
+    settings = BBSettings(tol=args.tol, max_seconds=args.budget)
+    outcome = run(spec, fast=args.fast, progress=say, settings=settings)
     cert = certificate(outcome)
     out_dir = Path(args.out) if args.out else (None if check else Path("reports") / spec.name)
     if out_dir is not None:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .bounds import Budget, Constants, estimate_constants, operating_set
+from .bounds.rigorous import BBSettings, rigorous_constants
 from .model import DesiredTrajectory, PlanarArm, desired_trajectory, parameter_box
 from .spec.types import Spec
 from .synthesis import AlphaPoint, Design, best_alpha_for_gains, evaluate_design, synthesize
@@ -75,8 +76,19 @@ def _requirements(spec: Spec, t1: Theorem1 | None, t2: Theorem2 | None) -> tuple
     return tuple(out)
 
 
-def run(spec: Spec, *, fast: bool = False, progress: Progress | None = None, seed: int = 0) -> Outcome:
-    """Prove what can be proven about ``spec``'s controller (synthesizing gains when the spec has none)."""
+def run(
+    spec: Spec,
+    *,
+    fast: bool = False,
+    progress: Progress | None = None,
+    seed: int = 0,
+    settings: BBSettings = BBSettings(),
+) -> Outcome:
+    """Prove what can be proven about ``spec``'s controller (synthesizing gains when the spec has none).
+
+    ``fast``: sampled constants only (an estimate); otherwise every constant is then enclosed rigorously
+    by interval branch and bound to the tolerance and budget of ``settings``.
+    """
     say = progress or (lambda _m: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -90,6 +102,10 @@ def run(spec: Spec, *, fast: bool = False, progress: Progress | None = None, see
     budget = Budget.fast() if fast else Budget()
     constants = estimate_constants(spec, arm, traj, opset, budget=budget, seed=seed, progress=say)
     timings["constants"] = time.perf_counter() - t
+    if not fast:
+        t = time.perf_counter()
+        constants, _ = rigorous_constants(spec, arm, traj, opset, constants, settings=settings, progress=say)
+        timings["rigorous"] = time.perf_counter() - t
 
     t = time.perf_counter()
     ctrl, limits = spec.controller, spec.controller.limits
@@ -128,7 +144,8 @@ def run(spec: Spec, *, fast: bool = False, progress: Progress | None = None, see
         verdict = "estimated"
         reason = "the constants are sampled, not yet proven by interval enclosures: an estimate, not a proof"
     else:
-        verdict, reason = "certified", "Theorem 1 holds in verified arithmetic with rigorous constants"
+        verdict = "certified"
+        reason = "Theorem 1 holds in verified arithmetic with rigorous constants (interval enclosures)"
     timings["total"] = time.perf_counter() - t0
     return Outcome(
         spec, fast, arm, traj, constants, design, search, t1, t2, base,

@@ -95,17 +95,25 @@ def test_exit_3_internal_error_without_traceback(monkeypatch, capsys):
     assert "internal error: ZeroDivisionError" in err and "Traceback" not in err
 
 
-def test_exit_0_when_certified_and_requirements_met(monkeypatch, tmp_path):
-    """The CLI's mapping of a certified outcome to exit 0. Rigorous constants arrive with the interval
-    layer; here the constants are declared rigorous so that the mapping itself is tested."""
+def test_exit_0_when_certified_and_requirements_met(tmp_path):
+    """Rigorous constants, verified theorem arithmetic: the Slotine-Li problem is certified."""
+    r = _certify("check", str(SLOTINE), "--quiet", "--out", str(tmp_path), cwd=tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+    cert = json.loads((tmp_path / "certificate.json").read_text())
+    assert cert["verdict"] == "certified" and all(r["met"] for r in cert["requirements"])
+    assert all(cert["constants"][k]["rigorous"] for k in ("m1", "m2", "m3", "c_u", "c_u_prime", "g_u", "L_g"))
+
+
+def test_fast_is_never_a_proof(monkeypatch, tmp_path):
+    """--fast always means "estimated", even if every constant were rigorous."""
     from certify.bounds.constants import Constants
 
     monkeypatch.setattr(Constants, "rigorous", property(lambda self: True))
     code = cli.main([str(SLOTINE), "--quiet", "--fast", "--out", str(tmp_path)])
     cert = json.loads((tmp_path / "certificate.json").read_text())
-    # --fast always means "estimated", whatever the constants
     assert code == 1 and cert["verdict"] == "estimated"
-    code = cli.main(["check", str(SLOTINE), "--quiet", "--out", str(tmp_path / "full")])
-    cert = json.loads((tmp_path / "full" / "certificate.json").read_text())
-    assert cert["verdict"] == "certified" and all(r["met"] for r in cert["requirements"])
-    assert code == 0
+
+
+def test_bad_tolerance_is_a_usage_error(tmp_path):
+    r = _certify(str(SLOTINE), "--tol", "2", cwd=tmp_path)
+    assert r.returncode == 2 and "--tol" in r.stderr and "Traceback" not in r.stderr

@@ -1,0 +1,100 @@
+"""Best-first branch and bound for a rigorous upper bound on a supremum over a box.
+
+The caller supplies ``evaluate(lo, hi, tag) -> upper bounds`` valid over each box (interval arithmetic) and
+the best value seen by sampling. Boxes whose bound still exceeds ``sampled + tol |sampled|`` are split in
+halves along their widest dimension (relative to the starting box), in batches so that one evaluation call
+serves many boxes. It stops when the bound is within tolerance or the budget is spent; the bound returned
+is valid either way, and the gap reached is reported. A bound below the sampled value is a soundness bug
+and raises.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InternalError
+
+__all__ = ["BBResult", "maximize_bound"]
+
+
+@dataclass(frozen=True)
+class BBResult:
+    """bound : valid upper bound; boxes : boxes evaluated; converged : within tolerance; seconds : time."""
+
+    bound: float
+    boxes: int
+    converged: bool
+    seconds: float
+
+
+def _safe(b) -> np.ndarray:
+    """NaN (an undefined enclosure) counts as +inf: never as a small bound."""
+    b = np.asarray(b, float)
+    return np.where(np.isnan(b), np.inf, b)
+
+
+def maximize_bound(
+    evaluate: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    lo: np.ndarray,
+    hi: np.ndarray,
+    tags: np.ndarray,
+    sampled: float,
+    *,
+    tol: float = 0.01,
+    abs_tol: float = 1e-12,
+    batch: int = 256,
+    max_boxes: int = 200_000,
+    max_seconds: float = 30.0,
+) -> BBResult:
+    """Rigorous upper bound of ``sup f`` over the union of the starting boxes ``[lo[i], hi[i]]``.
+
+    Parameters
+    ----------
+    evaluate : ``(lo (N, d), hi (N, d), tags (N,)) -> (N,)`` upper bounds of f over each box
+    lo, hi : (N0, d) starting boxes; tags : (N0,) integers carried to children (e.g. a cube face)
+    sampled : the best value of f seen (a lower bound of the sup)
+    """
+    t0 = time.perf_counter()
+    lo, hi = np.atleast_2d(np.asarray(lo, float)), np.atleast_2d(np.asarray(hi, float))
+    tags = np.asarray(tags, int)
+    target = sampled + tol * abs(sampled) + abs_tol
+    span = np.where(hi.max(axis=0) > lo.min(axis=0), hi.max(axis=0) - lo.min(axis=0), 1.0)
+    bounds = _safe(evaluate(lo, hi, tags))
+    boxes = len(lo)
+    settled = float(np.max(bounds[bounds <= target], initial=-np.inf))
+    keep = bounds > target
+    lo, hi, tags, bounds = lo[keep], hi[keep], tags[keep], bounds[keep]
+    d = lo.shape[1]
+    while len(bounds) and boxes < max_boxes and time.perf_counter() - t0 < max_seconds and d > 0:
+        k = min(batch, len(bounds))
+        pick = np.argpartition(-bounds, k - 1)[:k] if k < len(bounds) else np.arange(len(bounds))
+        rest = np.ones(len(bounds), bool)
+        rest[pick] = False
+        plo, phi, ptag = lo[pick], hi[pick], tags[pick]
+        dim = np.argmax((phi - plo) / span, axis=1)
+        mid = (plo[np.arange(k), dim] + phi[np.arange(k), dim]) / 2
+        alo, ahi = plo.copy(), phi.copy()
+        blo, bhi = plo.copy(), phi.copy()
+        ahi[np.arange(k), dim] = mid
+        blo[np.arange(k), dim] = mid
+        clo, chi, ctag = np.vstack([alo, blo]), np.vstack([ahi, bhi]), np.concatenate([ptag, ptag])
+        cb = _safe(evaluate(clo, chi, ctag))
+        boxes += len(clo)
+        settled = max(settled, float(np.max(cb[cb <= target], initial=-np.inf)))
+        live = cb > target
+        lo = np.vstack([lo[rest], clo[live]])
+        hi = np.vstack([hi[rest], chi[live]])
+        tags = np.concatenate([tags[rest], ctag[live]])
+        bounds = np.concatenate([bounds[rest], cb[live]])
+    bound = max(settled, float(np.max(bounds, initial=-np.inf)))
+    if not np.isfinite(bound) and bound != np.inf:
+        bound = target  # no box at all: nothing to bound (empty set)
+    if bound < sampled - 1e-9 * max(1.0, abs(sampled)):
+        raise InternalError(
+            f"soundness check failed: rigorous bound {bound!r} below the sampled value {sampled!r}"
+        )
+    return BBResult(bound, boxes, len(bounds) == 0, time.perf_counter() - t0)

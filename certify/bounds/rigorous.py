@@ -1,0 +1,581 @@
+"""Rigorous constants: enclosures valid in exact arithmetic over the whole operating set (MATH.md section 2).
+
+How each bound is proven (every step outward-rounded, `ival`):
+
+* Parameters. With exact link lengths the dynamics are linear in ``pi_i = (m, m cx, m cy, I + m |c|^2)``
+  per link (`certify.bounds.regressor`), and G also in gravity g. Every constant is a norm or an extreme
+  eigenvalue of such a linear (in g and pi separately) matrix, hence convex (lambda_min: concave) in each
+  parameter group, so its extreme over the parameter box is attained at a vertex of a box containing the
+  image of the parameter box: the vertices of (m, I) when the centre of mass is exact (the map is affine),
+  of the interval hull of pi otherwise, times the ends of the payload mass and of g. Decimal ends are
+  enclosed outward. Uncertain link lengths enter as intervals (rigorous, looser).
+* Joint angles. Branch and bound over boxes of the angles the quantity depends on (q_1 never for M, Vm),
+  evaluating the regressor in interval arithmetic in relative-angle form.
+* Directions (c_u, c'_u). Unit vectors are covered by the faces of the cube: on a face patch F,
+  ``v = x / ||x||`` with x in F, and ``1/||x|| <= s`` (s from the patch's nearest point to 0); since
+  ``||Vm_u(q, v)||`` is convex and 1-homogeneous in v, it is at most ``s max_corners ||Vm_u(q, x_j)||``;
+  ``||Vm_u(q, v) v||`` is convex in each argument of ``(x, y) -> ||Vm_u(q, x) y||`` so at most
+  ``s^2 max_{j,k} ||Vm_u(q, x_j) x_k||``. Patches are split like joint boxes.
+* Matrices. `certify.bounds.verified`: Weyl's inequality around a verified midpoint spectrum.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from fractions import Fraction
+
+import ival
+import numpy as np
+
+from ..model.planar import PlanarArm
+from ..model.trajectory import DesiredTrajectory
+from ..spec.types import PointToPoint, Sinusoid, Spec, TrajectoryBounds
+from .branch_and_bound import BBResult, maximize_bound
+from .constants import Bound, Constants
+from .operating_set import OperatingSet
+from .regressor import (
+    Backend,
+    G_coefficients,
+    M_coefficients,
+    absolute_tables,
+    angle_tables,
+    dG_coefficients,
+    dM_coefficients,
+)
+from .verified import interval, lambda_bounds, norm_upper, point, sym_norm_upper, vector_norm_upper
+
+__all__ = ["BBSettings", "rigorous_constants", "ParameterVertices", "parameter_vertices", "up"]
+
+Progress = Callable[[str], None]
+IV = Backend(ival.cos, ival.sin, lambda x: ival.Interval(float(x), float(x)))
+
+
+@dataclass(frozen=True)
+class BBSettings:
+    """Tolerance (relative gap bound/sampled - 1) and budget per constant."""
+
+    tol: float = 0.01
+    max_boxes: int = 300_000
+    max_seconds: float = 15.0
+    batch: int = 256
+
+
+def up(x: float | Fraction) -> float:
+    """The smallest double >= x (x a decimal's exact value or a double)."""
+    f = float(x)
+    return f if Fraction(f) >= Fraction(x) else math.nextafter(f, math.inf)
+
+
+def _enc(x: Fraction | float) -> ival.Interval:
+    return ival.Interval(x, x) if isinstance(x, Fraction) else ival.Interval(float(x), float(x))
+
+
+def _ends(lo: Fraction, hi: Fraction) -> list[Fraction]:
+    return [lo] if lo == hi else [lo, hi]
+
+
+@dataclass(frozen=True)
+class ParameterVertices:
+    """Vertices of a box containing the parameters' image: ``pi (V, n, 4)`` and ``g (V,)`` as intervals
+    (each a point up to the outward rounding of a decimal), and the nominal ``pi_k (n, 4)``, ``g_k``."""
+
+    pi: ival.Interval
+    g: ival.Interval
+    pi_k: ival.Interval
+    g_k: ival.Interval
+    lengths: list[ival.Interval]
+    lengths_exact: bool
+
+
+def _stack(items: list[ival.Interval], shape: tuple) -> ival.Interval:
+    lo = np.stack([np.broadcast_to(np.asarray(x.inf, float), shape) for x in items])
+    hi = np.stack([np.broadcast_to(np.asarray(x.sup, float), shape) for x in items])
+    return ival.Interval(lo, hi)
+
+
+def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
+    """The vertex set of the module docstring, built from the exact decimal ends of the spec."""
+    b, n = arm.box, arm.n
+    lo, hi = b.lo_exact, b.hi_exact
+
+    def rng(k: int) -> tuple[Fraction, Fraction]:
+        return lo[k], hi[k]
+
+    idx = lambda sl, i: np.arange(b.size)[sl][i]  # noqa: E731
+    lengths = [ival.Interval(rng(idx(b.length, i))[0], rng(idx(b.length, i))[1]) for i in range(n)]
+    exact_len = all(lo[idx(b.length, i)] == hi[idx(b.length, i)] for i in range(n))
+    groups: list[list[list[ival.Interval]]] = []  # per link: list of candidate (m, hx, hy, J)
+    for i in range(n):
+        m, cx, cy, I = (rng(idx(s, i)) for s in (b.mass, b.com_x, b.com_y, b.inertia))
+        cands = []
+        if cx[0] == cx[1] and cy[0] == cy[1]:  # affine in (m, I): enumerate their ends
+            ecx, ecy = _enc(cx[0]), _enc(cy[0])
+            for mm in _ends(*m):
+                for ii in _ends(*I):
+                    em = _enc(mm)
+                    cands.append([em, em * ecx, em * ecy, _enc(ii) + em * (ival.sqr(ecx) + ival.sqr(ecy))])
+        else:  # interval hull of pi over the box, then its corners
+            em, ecx, ecy, eI = (ival.Interval(*r) for r in (m, cx, cy, I))
+            hull = [em, em * ecx, em * ecy, eI + em * (ival.sqr(ecx) + ival.sqr(ecy))]
+            choices = [[h] if h.inf == h.sup else [_enc(h.inf), _enc(h.sup)] for h in hull]
+            cands = [list(c) for c in itertools.product(*choices)]
+        groups.append(cands)
+    payload = _ends(*rng(b.payload))
+    grav = _ends(*rng(b.gravity))
+    zero = _enc(0.0)
+    pis, gs = [], []
+    ln = lengths[-1]
+    for combo in itertools.product(*groups):
+        for mp in payload:
+            emp = _enc(mp)
+            links = [list(c) for c in combo]
+            links[-1] = [links[-1][0] + emp, links[-1][1] + emp * ln, links[-1][2] + zero,
+                         links[-1][3] + emp * ival.sqr(ln)]
+            for g in grav:
+                pis.append(links)
+                gs.append(_enc(g))
+    V = len(pis)
+    pi = ival.Interval(
+        np.array([[[float(x.inf) for x in link] for link in v] for v in pis]).reshape(V, n, 4),
+        np.array([[[float(x.sup) for x in link] for link in v] for v in pis]).reshape(V, n, 4),
+    )
+    g = ival.Interval(np.array([x.inf for x in gs], float), np.array([x.sup for x in gs], float))
+    # the controller's nominal: exact doubles
+    th = arm.theta_k
+    pk = []
+    for i in range(n):
+        em, ecx, ecy, eI = (_enc(th[idx(s, i)]) for s in (b.mass, b.com_x, b.com_y, b.inertia))
+        pk.append([em, em * ecx, em * ecy, eI + em * (ival.sqr(ecx) + ival.sqr(ecy))])
+    emp, lk = _enc(th[b.payload]), _enc(b.nominal[idx(b.length, n - 1)])
+    pk[-1] = [pk[-1][0] + emp, pk[-1][1] + emp * lk, pk[-1][2], pk[-1][3] + emp * ival.sqr(lk)]
+    pi_k = ival.Interval(np.array([[float(x.inf) for x in r] for r in pk]), np.array([[float(x.sup) for x in r] for r in pk]))
+    return ParameterVertices(pi, g, pi_k, _enc(th[b.gravity]), lengths, exact_len)
+
+
+# ---- interval regressors over batches of joint boxes ------------------------------------------------------
+
+
+def _q_list(qlo: np.ndarray, qhi: np.ndarray, dims: list[int], n: int, fixed: np.ndarray | None = None):
+    """Joint intervals for boxes: searched dims from (qlo, qhi) columns, the rest fixed (default 0)."""
+    N = len(qlo)
+    out = []
+    col = {d: c for c, d in enumerate(dims)}
+    for j in range(n):
+        if j in col:
+            out.append(ival.Interval(qlo[:, col[j]].copy(), qhi[:, col[j]].copy()))
+        else:
+            v = 0.0 if fixed is None else float(fixed[j])
+            out.append(ival.Interval(np.full(N, v), np.full(N, v)))
+    return out
+
+
+def _lengths_for(pv: ParameterVertices, N: int, kinematic: list[ival.Interval] | None = None):
+    L = kinematic if kinematic is not None else pv.lengths
+    return [ival.Interval(np.full(N, L[i].inf), np.full(N, L[i].sup)) for i in range(len(L))]
+
+
+def _arr(nested, shape: tuple) -> ival.Interval:
+    """Nested lists of interval arrays (N,) -> one Interval of shape (N, *nested dims)."""
+
+    def walk(x):
+        if isinstance(x, list):
+            parts = [walk(e) for e in x]
+            return np.stack([p[0] for p in parts], -1), np.stack([p[1] for p in parts], -1)
+        return np.broadcast_to(np.asarray(x.inf, float), shape), np.broadcast_to(np.asarray(x.sup, float), shape)
+
+    lo, hi = walk(nested)
+    # walk stacks innermost last: reverse the nesting order into (N, outer..., inner)
+    nd = lo.ndim
+    perm = [0] + list(range(nd - 1, 0, -1))
+    return ival.Interval(np.transpose(lo, perm), np.transpose(hi, perm))
+
+
+def _combine(Y: ival.Interval, w: ival.Interval) -> ival.Interval:
+    """``sum_{i,p} w[v, i, p] Y[N, i, p, ...]`` -> (N, V, ...)."""
+    N = Y.shape[0]
+    n_links, n_p = Y.shape[1], Y.shape[2]
+    extra = Y.shape[3:]
+    acc = None
+    for i in range(n_links):
+        for p in range(n_p):
+            wi = w[:, i, p]
+            term = Y[:, None, i, p] * wi[(None, slice(None)) + (None,) * len(extra)]
+            acc = term if acc is None else acc + term
+    return acc
+
+
+def _christoffel(dY: ival.Interval) -> ival.Interval:
+    """From ``dY[..., j, k, l]`` (d/dq_j of entry (k, l)): ``c[..., i, j, k]`` (MATH.md section 1)."""
+    n = dY.shape[-1]
+    rows_lo, rows_hi = [], []
+    for i in range(n):
+        lo_j, hi_j = [], []
+        for j in range(n):
+            lo_k, hi_k = [], []
+            for k in range(n):
+                c = (dY[..., i, k, j] + dY[..., j, k, i] - dY[..., k, i, j]) * 0.5
+                lo_k.append(np.asarray(c.inf))
+                hi_k.append(np.asarray(c.sup))
+            lo_j.append(np.stack(lo_k, -1))
+            hi_j.append(np.stack(hi_k, -1))
+        rows_lo.append(np.stack(lo_j, -2))
+        rows_hi.append(np.stack(hi_j, -2))
+    return ival.Interval(np.stack(rows_lo, -3), np.stack(rows_hi, -3))
+
+
+class IntervalArm:
+    """Interval enclosures of the arm's regressors over batches of joint boxes."""
+
+    def __init__(self, arm: PlanarArm):
+        self.arm = arm
+        self.n = arm.n
+        self.pv = parameter_vertices(arm)
+        pv = self.pv
+        self.dpi = pv.pi - pv.pi_k[None]  # (V, n, 4): pi_v - pi_k
+        # G uses g * (m, hx, hy): w_v = g_v pi_v - g_k pi_k
+        self.dgpi = pv.g[:, None, None] * pv.pi[:, :, :3] - pv.g_k * pv.pi_k[None, :, :3]
+        self.gpi_k = pv.g_k * pv.pi_k[None, :, :3]
+        # the controller's kinematics: nominal lengths (exact doubles)
+        b = arm.box
+        self.lengths_k = [_enc(arm.theta_k[np.arange(b.size)[b.length][i]]) for i in range(self.n)]
+
+    def M_Y(self, qlo, qhi, dims, kinematic=None) -> ival.Interval:
+        N = len(qlo)
+        q = _q_list(qlo, qhi, dims, self.n)
+        C, S = angle_tables(q, IV)
+        Y = M_coefficients(C, S, _lengths_for(self.pv, N, kinematic), IV)
+        return _arr(Y, (N,))  # (N, n, 4, n, n)
+
+    def Vm_Y(self, qlo, qhi, dims, kinematic=None) -> ival.Interval:
+        """Christoffel coefficients ``c[N, link, p, i, j, k]``."""
+        N = len(qlo)
+        q = _q_list(qlo, qhi, dims, self.n)
+        C, S = angle_tables(q, IV)
+        dY = _arr(dM_coefficients(C, S, _lengths_for(self.pv, N, kinematic), IV), (N,))  # (N, n, 4, j, k, l)
+        return _christoffel(dY)
+
+    def G_Y(self, qlo, qhi, dims, fixed=None, kinematic=None) -> ival.Interval:
+        N = len(qlo)
+        q = _q_list(qlo, qhi, dims, self.n, fixed)
+        cs, ss = absolute_tables(q, IV)
+        return _arr(G_coefficients(cs, ss, _lengths_for(self.pv, N, kinematic), IV), (N,))  # (N, n, 3, n)
+
+    def dG_Y(self, qlo, qhi, dims, kinematic=None) -> ival.Interval:
+        N = len(qlo)
+        q = _q_list(qlo, qhi, dims, self.n)
+        cs, ss = absolute_tables(q, IV)
+        return _arr(dG_coefficients(cs, ss, _lengths_for(self.pv, N, kinematic), IV), (N,))  # (N, n, 3, n, n)
+
+
+# ---- cube-face direction patches ----------------------------------------------------------------------------
+
+
+def _face_corners(plo: np.ndarray, phi: np.ndarray, face: np.ndarray, n: int):
+    """Corner directions x_j (N, 2^(n-1), n) of face patches and the scale s >= 1/min ||x|| (N,)."""
+    N = len(plo)
+    m = n - 1
+    corners = np.array(list(itertools.product([0, 1], repeat=m)), float).reshape(-1, m)
+    X = np.zeros((N, len(corners), n))
+    coords = plo[:, None, :] + corners[None] * (phi - plo)[:, None, :]
+    for r in range(N):
+        others = [k for k in range(n) if k != face[r]]
+        X[r, :, face[r]] = 1.0
+        X[r][:, others] = coords[r]
+    near = np.where((plo <= 0) & (phi >= 0), 0.0, np.minimum(np.abs(plo), np.abs(phi)))
+    sq = point(np.ones(N))
+    for k in range(m):
+        sq = sq + ival.sqr(point(near[:, k]))
+    s = (point(np.ones(N)) / ival.sqrt(sq)).sup
+    return X, s
+
+
+def _vm_at(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
+    """``Vm(x)_kj = sum_{link,p} w[v,link,p] sum_i c[N,link,p,i,j,k] x_i`` -> (N, V, corners, k, j)."""
+    N, nl, npar, n = c.shape[0], c.shape[1], c.shape[2], c.shape[3]
+    acc = None
+    for i in range(n):
+        xi = point(X[:, :, i])  # (N, K)
+        ci = c[:, :, :, i]  # (N, link, p, j, k)
+        # combine parameters first: (N, V, j, k)
+        cv = _combine(ci, w)
+        term = cv[:, :, None] * xi[:, None, :, None, None]  # (N, V, K, j, k)
+        acc = term if acc is None else acc + term
+    # transpose (j, k) -> (k, j)
+    return ival.Interval(np.swapaxes(acc.inf, -1, -2), np.swapaxes(acc.sup, -1, -2))
+
+
+def _matvec(A: ival.Interval, X: np.ndarray) -> list[ival.Interval]:
+    """``A[N, V, Kj, r, c] x[N, Kk, c]`` -> list over r of (N, V, Kj, Kk)."""
+    n = A.shape[-1]
+    out = []
+    for r in range(A.shape[-2]):
+        acc = None
+        for cidx in range(n):
+            term = A[:, :, :, None, r, cidx] * point(X[:, None, None, :, cidx])
+            acc = term if acc is None else acc + term
+        out.append(acc)
+    return out
+
+
+# ---- the constants -------------------------------------------------------------------------------------------
+
+
+def _absmax(x: ival.Interval) -> np.ndarray:
+    return np.maximum(np.abs(x.inf), np.abs(x.sup))
+
+
+def _flat_max(x: np.ndarray) -> np.ndarray:
+    return x.reshape(len(x), -1).max(axis=1)
+
+
+def rigorous_constants(
+    spec: Spec,
+    arm: PlanarArm,
+    trajectory: DesiredTrajectory,
+    opset: OperatingSet,
+    sampled: Constants,
+    *,
+    settings: BBSettings = BBSettings(),
+    progress: Progress | None = None,
+) -> tuple[Constants, dict[str, BBResult]]:
+    """Replace every constant's ``bound`` by a rigorous enclosure (keeping ``sampled``); returns the
+    branch-and-bound statistics per constant too."""
+    say = progress or (lambda _m: None)
+    ia = IntervalArm(arm)
+    n = arm.n
+    jb = opset.joint_box
+    stats: dict[str, BBResult] = {}
+    rest = list(range(1, n))
+
+    def run(name: str, evaluate, dims_lo, dims_hi, tags, sampled_bound: Bound, sign: float = 1.0) -> Bound:
+        say(f"rigorous: {name}")
+        sampled_value = sampled_bound.sampled
+        res = maximize_bound(
+            lambda lo, hi, t: sign * evaluate(lo, hi, t),
+            dims_lo, dims_hi, tags, sign * sampled_value,
+            tol=settings.tol, max_boxes=settings.max_boxes, max_seconds=settings.max_seconds, batch=settings.batch,
+        )
+        stats[name] = res
+        value = sign * res.bound
+        gap = (value / sampled_value - 1) * sign if sampled_value != 0 else 0.0
+        how = (
+            f"interval branch and bound: {res.boxes} boxes, {res.seconds:.2f} s, gap {gap * 100:.3g} %"
+            + ("" if res.converged else " (budget spent before the tolerance)")
+            + ("" if ia.pv.lengths_exact else "; uncertain lengths enclosed, not split")
+        )
+        return Bound(sampled_value, value, True, how, sampled_bound.argmax, sampled_bound.evaluations + res.boxes)
+
+    def qbox(dims: list[int]):
+        return jb[dims, 0][None, :], jb[dims, 1][None, :]
+
+    # m1, m2, m3 over q_2..q_n (vertex parameters)
+    mlo, mhi = qbox(rest)
+
+    def M_at(lo, hi, _t):
+        return _combine(ia.M_Y(lo, hi, rest), ia.pv.pi)  # (N, V, n, n)
+
+    def lam(lo, hi, t):
+        return lambda_bounds(M_at(lo, hi, t))
+
+    m1 = run("m1", lambda lo, hi, t: -_flat_max(-lam(lo, hi, t)[0]), mlo, mhi, [0], sampled.m1, sign=-1.0)
+    m2 = run("m2", lambda lo, hi, t: _flat_max(lam(lo, hi, t)[1]), mlo, mhi, [0], sampled.m2)
+    m3 = run(
+        "m3",
+        lambda lo, hi, t: _flat_max(sym_norm_upper(_combine(ia.M_Y(lo, hi, rest), ia.dpi))),
+        mlo, mhi, [0], sampled.m3,
+    )
+
+    # c_u, c'_u over q_2..q_n x cube-face patches
+    flo = np.hstack([np.tile(mlo, (n, 1)), -np.ones((n, n - 1))])
+    fhi = np.hstack([np.tile(mhi, (n, 1)), np.ones((n, n - 1))])
+    faces = np.arange(n)
+    nq = len(rest)
+
+    def vm_corners(lo, hi, t, w):
+        c = ia.Vm_Y(lo[:, :nq], hi[:, :nq], rest)
+        X, s = _face_corners(lo[:, nq:], hi[:, nq:], t, n)
+        return _vm_at(c, w, X), X, s
+
+    def c_u_eval(lo, hi, t):
+        A, X, s = vm_corners(lo, hi, t, ia.dpi)
+        return (point(_flat_max(norm_upper(A))) * point(s)).sup
+
+    def c_up_eval(lo, hi, t):
+        A, X, s = vm_corners(lo, hi, t, ia.dpi)
+        vec = _matvec(A, X)
+        return (point(_flat_max(vector_norm_upper(vec))) * ival.sqr(point(s))).sup
+
+    c_u = run("c_u", c_u_eval, flo, fhi, faces, sampled.c_u)
+    c_up = run("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime)
+
+    # g_u, L_g over all joints
+    all_q = list(range(n))
+    glo, ghi = qbox(all_q)
+    measured = spec.controller.gravity_at_goal == "measured" and trajectory.goal is not None
+    goal = trajectory.goal
+
+    def G_u_vec(lo, hi):
+        Gv = _combine(ia.G_Y(lo, hi, all_q), ia.dgpi)  # (N, V, n)
+        if measured:
+            one = np.zeros((len(lo), 0))
+            Gg = _combine(ia.G_Y(one, one, [], fixed=goal), ia.dgpi)
+            Gv = Gv - Gg
+        return [Gv[..., k] for k in range(n)]
+
+    g_u = run("g_u", lambda lo, hi, t: _flat_max(vector_norm_upper(G_u_vec(lo, hi))), glo, ghi, [0],
+              sampled.g_u)
+    L_g = run("L_g", lambda lo, hi, t: _flat_max(sym_norm_upper(_combine(ia.dG_Y(lo, hi, all_q), ia.dgpi))),
+              glo, ghi, [0], sampled.L_g)
+
+    goal_gravity = sampled.goal_gravity
+    if goal is not None:
+        one = np.zeros((1, 0))
+        Gg = _combine(ia.G_Y(one, one, [], fixed=goal), ia.dgpi)
+        val = float(_flat_max(vector_norm_upper([Gg[..., k] for k in range(n)]))[0])
+        goal_gravity = Bound(sampled.goal_gravity.sampled, max(val, sampled.goal_gravity.sampled), True,
+                             "interval arithmetic at the goal, every parameter vertex")
+
+    feedforward = dict(sampled.feedforward)
+    if feedforward:
+        feedforward = _feedforward(ia, spec, trajectory, opset, sampled, run)
+
+    v_d, lam3 = _trajectory_bounds(trajectory, sampled, settings)
+    b = arm.box
+    vis = np.arange(b.size)[b.viscous]
+    f_d = max(
+        (max(b.hi_exact[i] - Fraction(arm.theta_k[i]), Fraction(arm.theta_k[i]) - b.lo_exact[i]) for i in vis),
+        default=Fraction(0),
+    )
+    fr = spec.robot.friction
+    f_s = vector_norm_upper([point(np.array(up(c))) for c in fr.coulomb]) if fr.coulomb else 0.0
+    out = replace(
+        sampled,
+        m1=m1, m2=m2, m3=m3, c_u=c_u, c_u_prime=c_up, g_u=g_u, L_g=L_g,
+        v_d=v_d, lambda3=lam3,
+        f_d=Bound(sampled.f_d.sampled, up(f_d), True, "exact from the spec's decimals, rounded up"),
+        f_s=Bound(sampled.f_s.sampled, float(f_s), True, "||coulomb||, rounded up"),
+        t_d=Bound(sampled.t_d.sampled, up(fr.disturbance), True, "spec, rounded up"),
+        goal_gravity=goal_gravity,
+        feedforward=feedforward,
+        radius=_rigorous_radius(spec, trajectory, sampled.radius, goal=False),
+        rest_radius=_rigorous_radius(spec, trajectory, sampled.rest_radius, goal=True),
+    )
+    return out, stats
+
+
+def _rigorous_radius(spec: Spec, trajectory: DesiredTrajectory, value: float, goal: bool) -> float:
+    """The joint-limit radius recomputed with outward rounding (a lower bound)."""
+    jl = spec.robot.joint_limits
+    if jl is None or not math.isfinite(value):
+        return value
+    box = trajectory.position_box if not goal else np.stack([trajectory.goal, trajectory.goal], 1)
+    r = math.inf
+    for (lo, hi), (tlo, thi) in zip(jl, box):
+        r = min(r, (point(np.array(tlo)) - point(np.array(lo))).inf, (point(np.array(hi)) - point(np.array(thi))).inf)
+    # the position box itself was computed in floating point: keep a relative margin for its rounding
+    return max(float(r) * (1 - 1e-12) - 1e-15, 0.0)
+
+
+def _trajectory_bounds(tr: DesiredTrajectory, sampled: Constants, settings: BBSettings) -> tuple[Bound, Bound]:
+    sp = tr.spec
+    if isinstance(sp, PointToPoint):
+        d = vector_norm_upper([point(np.array(g)) - point(np.array(s)) for g, s in zip(sp.goal, sp.start)])
+        D = point(np.array(sp.duration))
+        vd = (point(np.array(d)) * 15.0 / 8.0 / D).sup
+        l3 = (point(np.array(d)) * 10.0 / ival.sqrt(point(np.array(3.0))) / (D * D)).sup
+        how = "closed form (15/8 and 10/sqrt(3) of the quintic), outward rounded"
+        return (Bound(sampled.v_d.sampled, float(vd), True, how), Bound(sampled.lambda3.sampled, float(l3), True, how))
+    if isinstance(sp, TrajectoryBounds):
+        how = "given in the spec, rounded up"
+        return (Bound(sampled.v_d.sampled, up(sp.velocity), True, how),
+                Bound(sampled.lambda3.sampled, up(sp.acceleration), True, how))
+    assert isinstance(sp, Sinusoid)
+    A, w, ph = (np.array(x, float) for x in (sp.amplitude, sp.omega, sp.phase))
+    period = _common_period(sp.omega, sp.amplitude)
+    out = []
+    for k, (coef, trig, samp) in enumerate(((A * w, ival.cos, sampled.v_d.sampled), (A * w * w, ival.sin, sampled.lambda3.sampled))):
+        crude = vector_norm_upper([point(np.array(c)) for c in (A * w if k == 0 else A * w * w)])
+        if period is None:
+            out.append(Bound(samp, float(crude), True, "sqrt of the sum of squared amplitudes (incommensurate frequencies)"))
+            continue
+
+        def ev(lo, hi, _t, coef=coef, trig=trig, k=k):
+            t = ival.Interval(lo[:, 0].copy(), hi[:, 0].copy())
+            comps = []
+            for i in range(len(A)):
+                c = point(np.array(A[i])) * point(np.array(w[i]))
+                if k == 1:
+                    c = c * point(np.array(w[i]))
+                comps.append(c * trig(point(np.array(w[i])) * t + point(np.array(ph[i]))))
+            return np.minimum(vector_norm_upper(comps), crude)
+
+        res = maximize_bound(ev, np.array([[0.0]]), np.array([[period]]), [0], samp, tol=settings.tol / 10,
+                             max_boxes=20_000, max_seconds=settings.max_seconds)
+        out.append(Bound(samp, res.bound, True, f"interval branch and bound over one period: {res.boxes} boxes"))
+    return out[0], out[1]
+
+
+def _common_period(omega: tuple[float, ...], amplitude: tuple[float, ...]) -> float | None:
+    """An upper bound on a common period of the moving joints (None if none short enough exists)."""
+    ws = [Fraction(x) for x, a in zip(omega, amplitude) if a != 0]
+    if not ws:
+        return None
+    num = [w.numerator for w in ws]
+    den = [w.denominator for w in ws]
+    # T = 2 pi L with omega_i L integer for all i: L = lcm(den) / gcd(num * lcm(den) / den)
+    lcm_den = math.lcm(*den)
+    g = math.gcd(*[p * (lcm_den // q) for p, q in zip(num, den)])
+    L = Fraction(lcm_den, g)
+    shortest = min(1 / w for w in ws)
+    if L > 50 * shortest:
+        return None
+    return float((point(np.array(2 * math.pi)) * ival.Interval(L, L)).sup) * (1 + 1e-15)
+
+
+def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: OperatingSet, sampled: Constants, run):
+    """Rigorous per-joint sups of the known model's rows (torque limits): nominal parameters only."""
+    n = ia.n
+    jb = opset.joint_box
+    rest, all_q = list(range(1, n)), list(range(n))
+    kin = ia.lengths_k
+    pk = ival.Interval(ia.pv.pi_k.inf[None], ia.pv.pi_k.sup[None])
+    gpk = ival.Interval(ia.gpi_k.inf, ia.gpi_k.sup)
+    rows_M, rows_V, rows_G = [], [], []
+    mlo, mhi = jb[rest, 0][None, :], jb[rest, 1][None, :]
+    flo = np.hstack([np.tile(mlo, (n, 1)), -np.ones((n, n - 1))])
+    fhi = np.hstack([np.tile(mhi, (n, 1)), np.ones((n, n - 1))])
+    nq = len(rest)
+    for i in range(n):
+        rows_M.append(run(f"M_k row {i + 1}", lambda lo, hi, t, i=i: _flat_max(vector_norm_upper(
+            [_combine(ia.M_Y(lo, hi, rest, kin), pk)[..., i, j] for j in range(n)])), mlo, mhi, [0],
+            sampled.feedforward["M_k_row"][i]))
+
+        def vrow(lo, hi, t, i=i):
+            c = ia.Vm_Y(lo[:, :nq], hi[:, :nq], rest, kin)
+            X, s = _face_corners(lo[:, nq:], hi[:, nq:], t, n)
+            A = _vm_at(c, pk, X)
+            return (point(_flat_max(vector_norm_upper([A[..., i, j] for j in range(n)]))) * point(s)).sup
+
+        rows_V.append(run(f"Vm_k row {i + 1}", vrow, flo, fhi, np.arange(n), sampled.feedforward["Vm_k_row"][i]))
+        rows_G.append(run(
+            f"G_k {i + 1}",
+            lambda lo, hi, t, i=i: _flat_max(_absmax(_combine(ia.G_Y(lo, hi, all_q, kinematic=kin), gpk)[..., i])),
+            jb[all_q, 0][None, :], jb[all_q, 1][None, :], [0], sampled.feedforward["G_k"][i],
+        ))
+    out = {
+        "M_k_row": tuple(rows_M),
+        "Vm_k_row": tuple(rows_V),
+        "G_k": tuple(rows_G),
+        "Fd_k": tuple(Bound(b.sampled, up(b.bound), True, "spec") for b in sampled.feedforward["Fd_k"]),
+    }
+    if "G_u_goal" in sampled.feedforward:
+        one = np.zeros((1, 0))
+        Gg = _combine(ia.G_Y(one, one, [], fixed=tr.goal), ia.dgpi)
+        out["G_u_goal"] = tuple(
+            Bound(b.sampled, max(float(np.max(_absmax(Gg[..., k]))), b.sampled), True, "interval arithmetic at the goal")
+            for k, b in enumerate(sampled.feedforward["G_u_goal"])
+        )
+    return out

@@ -1,0 +1,124 @@
+"""Shared helpers for the model tests: random planar arms, their theta vectors, and the same arm in Pinocchio.
+
+theta layout (certify.model.parameters): ``[l_1..l_n, m_1..m_n, cx_1..cx_n, cy_1..cy_n, I_1..I_n,
+m_payload, g, fd_1..fd_n]``.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pinocchio as pin
+from hypothesis import strategies as st
+
+from certify.model import ParameterBox, PlanarArm
+
+__all__ = [
+    "exact_box",
+    "make_theta",
+    "random_theta",
+    "arm_for",
+    "pin_model",
+    "assert_close",
+    "arm_and_theta",
+    "vectors",
+]
+
+
+def make_theta(l, m, cx, cy, inertia, payload, g, fd) -> np.ndarray:
+    return np.concatenate(
+        [np.asarray(x, float).ravel() for x in (l, m, cx, cy, inertia)] + [[payload, g], np.asarray(fd, float)]
+    )
+
+
+def exact_box(theta: np.ndarray, n: int) -> ParameterBox:
+    """A parameter box that is the single point theta (so theta_k = theta)."""
+    th = np.asarray(theta, float)
+    assert th.shape == (6 * n + 2,)
+    return ParameterBox(
+        n,
+        tuple(f"theta[{i}]" for i in range(th.size)),
+        th.copy(),
+        th.copy(),
+        th.copy(),
+        tuple(Fraction(x) for x in th),
+        tuple(Fraction(x) for x in th),
+    )
+
+
+def arm_for(theta: np.ndarray, n: int) -> PlanarArm:
+    return PlanarArm(exact_box(theta, n))
+
+
+def random_theta(rng: np.random.Generator, n: int, *, viscous: bool = False) -> np.ndarray:
+    """A random, physically valid arm: lengths, masses, com x/y of either sign, inertias, payload, gravity."""
+    l = rng.uniform(0.1, 1.5, n)
+    m = rng.uniform(0.05, 4.0, n)
+    cx = rng.uniform(-0.5, 1.2, n) * l
+    cy = rng.uniform(-0.4, 0.4, n) * l
+    inertia = rng.uniform(0.001, 0.4, n)
+    payload = 0.0 if rng.random() < 0.2 else rng.uniform(0.0, 2.0)
+    g = 0.0 if rng.random() < 0.15 else rng.uniform(0.5, 15.0)
+    fd = rng.uniform(0.0, 1.0, n) if viscous else np.zeros(n)
+    return make_theta(l, m, cx, cy, inertia, payload, g, fd)
+
+
+def pin_model(theta: np.ndarray, n: int) -> pin.Model:
+    """The same arm built link by link in Pinocchio (revolute z joints, gravity along -y)."""
+    th = np.asarray(theta, float)
+    l, m, cx, cy, inertia = (th[k * n : (k + 1) * n] for k in range(5))
+    mp, g = th[5 * n], th[5 * n + 1]
+    model = pin.Model()
+    parent = 0
+    rot_inertia_rng = np.random.default_rng(12345)
+    for i in range(n):
+        placement = pin.SE3(np.eye(3), np.array([l[i - 1] if i > 0 else 0.0, 0.0, 0.0]))
+        j = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i + 1}")
+        # the out-of-plane moments of inertia must not matter for planar motion: pick them at random
+        a, b = rot_inertia_rng.uniform(0.0, 1.0, 2)
+        model.appendBodyToJoint(
+            j, pin.Inertia(m[i], np.array([cx[i], cy[i], 0.0]), np.diag([a, b, inertia[i]])), pin.SE3.Identity()
+        )
+        parent = j
+    model.appendBodyToJoint(
+        parent,
+        pin.Inertia(mp, np.zeros(3), np.zeros((3, 3))),
+        pin.SE3(np.eye(3), np.array([l[n - 1], 0.0, 0.0])),
+    )
+    model.gravity.linear[:] = [0.0, -g, 0.0]
+    return model
+
+
+def assert_close(actual, expected, tol: float = 1e-10, what: str = "") -> None:
+    """|actual - expected| <= tol * max(1, max |expected|), elementwise."""
+    actual = np.asarray(actual, float)
+    expected = np.asarray(expected, float)
+    assert actual.shape == expected.shape, f"{what}: shape {actual.shape} != {expected.shape}"
+    scale = max(1.0, float(np.abs(expected).max(initial=0.0)))
+    err = float(np.abs(actual - expected).max(initial=0.0))
+    assert err <= tol * scale, f"{what}: max error {err:.3e} > {tol:.1e} * {scale:.3e}\n{actual}\n{expected}"
+
+
+# --- hypothesis strategies ------------------------------------------------------------------------------
+def _floats(lo: float, hi: float):
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+def vectors(n: int, lo: float, hi: float):
+    return st.lists(_floats(lo, hi), min_size=n, max_size=n).map(np.array)
+
+
+@st.composite
+def arm_and_theta(draw, n_min: int = 1, n_max: int = 4, viscous: bool = False):
+    """(n, theta) of a physically valid planar arm (positive inertias, so M is positive definite)."""
+    n = draw(st.integers(n_min, n_max))
+    l = draw(vectors(n, 0.1, 1.5))
+    m = draw(vectors(n, 0.0, 4.0))
+    cx = draw(vectors(n, -0.6, 1.5))
+    cy = draw(vectors(n, -0.5, 0.5))
+    inertia = draw(vectors(n, 0.005, 0.5))
+    payload = draw(_floats(0.0, 2.0))
+    g = draw(_floats(0.0, 15.0))
+    fd = draw(vectors(n, 0.0, 1.0)) if viscous else np.zeros(n)
+    return n, make_theta(l, m, cx, cy, inertia, payload, g, fd)
