@@ -45,7 +45,7 @@ from .regressor import (
     dG_coefficients,
     dM_coefficients,
 )
-from .verified import interval, lambda_bounds, norm_upper, point, sym_norm_upper, vector_norm_upper
+from .verified import cholesky_ok, lambda_bounds, norm_upper, point, sym_norm_upper, vector_norm_upper
 
 __all__ = ["BBSettings", "rigorous_constants", "ParameterVertices", "parameter_vertices", "up"]
 
@@ -380,7 +380,14 @@ def rigorous_constants(
     def lam(lo, hi, t):
         return lambda_bounds(M_at(lo, hi, t))
 
-    m1 = run("m1", lambda lo, hi, t: -_flat_max(-lam(lo, hi, t)[0]), mlo, mhi, [0], sampled.m1, sign=-1.0)
+    tb = TrigBasisM(ia) if ia.pv.lengths_exact and n > 1 else None
+
+    def m1_eval(lo, hi, t):
+        weyl = lam(lo, hi, t)[0]  # (N, V)
+        best = weyl if tb is None else np.maximum(weyl, tb.lambda_min_lower(lo, hi, rest))
+        return best.min(axis=1)
+
+    m1 = run("m1", m1_eval, mlo, mhi, [0], sampled.m1, sign=-1.0)
     m2 = run("m2", lambda lo, hi, t: _flat_max(lam(lo, hi, t)[1]), mlo, mhi, [0], sampled.m2)
     m3 = run(
         "m3",
@@ -579,3 +586,114 @@ def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: Oper
             for k, b in enumerate(sampled.feedforward["G_u_goal"])
         )
     return out
+
+
+# ---- tight lambda_min: eigenbasis of the midpoint, trigonometric basis, interval Cholesky ----------------------
+
+
+class TrigBasisM:
+    """``M(q; pi_v) = sum_beta b_beta(q) K[v, beta]`` with ``b = (1, C_ab, S_ab)`` over relative angles.
+
+    Rotating the coefficient matrices into the eigenbasis W of M at a box's midpoint *before* evaluating
+    the basis functions keeps each trigonometric term once per entry of ``T = W' M W``, so the diagonal of
+    T is tight to second order near a stationary point; ``T - s I`` is then proven positive definite by
+    interval Cholesky with the smallest eigen-direction last, where off-diagonal terms enter squared.
+    """
+
+    def __init__(self, ia: IntervalArm):
+        n = ia.n
+        self.n = n
+        self.pairs = [(a, b) for a in range(n) for b in range(a)]
+        nb = 1 + 2 * len(self.pairs)
+        self.nb = nb
+
+        def unit(k: int) -> ival.Interval:
+            e = np.zeros(nb)
+            e[k] = 1.0
+            return ival.Interval(e, e.copy())
+
+        LF = Backend(cos=None, sin=None, const=lambda x: ival.Interval(np.eye(1, nb, 0)[0] * x, np.eye(1, nb, 0)[0] * x))
+        one, zero = LF.const(1.0), LF.const(0.0)
+        C = [[one] * n for _ in range(n)]
+        S = [[zero] * n for _ in range(n)]
+        for idx, (a, b) in enumerate(self.pairs):
+            C[a][b] = C[b][a] = unit(1 + idx)
+            S[a][b] = unit(1 + len(self.pairs) + idx)
+            S[b][a] = zero - S[a][b]
+        Y = M_coefficients(C, S, list(ia.pv.lengths), LF)  # Y[i][p][k][l]: Interval (nb,)
+        lo = np.array([[[[Y[i][p][k][l].inf for l in range(n)] for k in range(n)] for p in range(4)] for i in range(n)])
+        hi = np.array([[[[Y[i][p][k][l].sup for l in range(n)] for k in range(n)] for p in range(4)] for i in range(n)])
+        K = ival.Interval(lo, hi)  # (link, p, k, l, nb)
+        pi = ia.pv.pi  # (V, link, p)
+        acc = None
+        for i in range(n):
+            for p in range(4):
+                term = K[None, i, p] * pi[:, i, p][:, None, None, None]
+                acc = term if acc is None else acc + term
+        self.K = acc  # (V, k, l, nb)
+
+    def basis(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
+        q = _q_list(qlo, qhi, dims, self.n)
+        N = len(qlo)
+        out = [ival.Interval(np.ones(N), np.ones(N))]
+        cs, ss = [], []
+        for a, b in self.pairs:
+            ang = q[b + 1]
+            for c in range(b + 2, a + 1):
+                ang = ang + q[c]
+            cs.append(ival.cos(ang))
+            ss.append(ival.sin(ang))
+        return out + cs + ss
+
+    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> np.ndarray:
+        """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V)."""
+        n, nb = self.n, self.nb
+        bq = self.basis(qlo, qhi, dims)  # nb intervals (N,)
+        bm = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (N, nb) approximate midpoint values
+        Kmid = (self.K.inf + self.K.sup) / 2  # (V, k, l, nb)
+        Mmid = np.einsum("nb,vklb->nvkl", bm, Kmid)
+        ev, W = np.linalg.eigh(Mmid)
+        W = W[..., ::-1]  # largest eigen-direction first, smallest last
+        Wp = point(W)
+        # P[n, v, i, j, beta] = w_i' K_beta w_j, then T_ij = sum_beta b_beta P_ij,beta
+        T = [[None] * n for _ in range(n)]
+        for i in range(n):
+            for j in range(i, n):
+                acc = None
+                for beta in range(nb):
+                    coef = None
+                    for k in range(n):
+                        for l in range(n):
+                            t = Wp[..., k, i] * self.K[None, :, k, l, beta] * Wp[..., l, j]
+                            coef = t if coef is None else coef + t
+                    term = coef * bq[beta][:, None]
+                    acc = term if acc is None else acc + term
+                T[i][j] = T[j][i] = acc
+        # candidate shifts: T_nn's lower end minus the second-order effect of the off-diagonal terms
+        last = n - 1
+        s = T[last][last].inf
+        for j in range(last):
+            gap = np.maximum(T[j][j].inf - T[last][last].sup, 1e-300)
+            off = np.maximum(np.abs(T[last][j].inf), np.abs(T[last][j].sup))
+            s = s - 2.0 * off * off / gap
+        best = np.full(s.shape, -np.inf)
+        for shrink in (0.0, 1e-9, 1e-6, 1e-3):
+            cand = s - shrink * np.abs(s) - 1e-300
+            X = [[T[i][j] - (point(cand) if i == j else point(np.zeros_like(cand))) for j in range(n)] for i in range(n)]
+            ok = cholesky_ok(X, n, cand.shape)
+            best = np.where(ok & (cand > best), cand, best)
+        # the transform: lambda_min(M) >= lambda_min(T) / sigma_max(W)^2 for lambda_min(T) > 0 (Ostrowski)
+        G = [[None] * n for _ in range(n)]
+        dev = point(np.zeros(W.shape[:-2]))
+        for i in range(n):
+            for j in range(n):
+                g = None
+                for k in range(n):
+                    t = Wp[..., k, i] * Wp[..., k, j]
+                    g = t if g is None else g + t
+                g = g - (1.0 if i == j else 0.0)
+                dev = dev + ival.sqr(g)
+        smax2 = (1.0 + ival.sqrt(dev)).sup
+        tight = np.where(best > 0, (point(np.maximum(best, 0.0)) / point(smax2)).inf, -np.inf)
+        return tight
+

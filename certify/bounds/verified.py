@@ -15,7 +15,7 @@ from __future__ import annotations
 import ival
 import numpy as np
 
-__all__ = ["interval", "point", "midrad", "lambda_bounds", "sym_norm_upper", "norm_upper", "vector_norm_upper"]
+__all__ = ["cholesky_ok", "interval", "point", "midrad", "lambda_bounds", "sym_norm_upper", "norm_upper", "vector_norm_upper"]
 
 
 def interval(lo: np.ndarray, hi: np.ndarray | None = None) -> ival.Interval:
@@ -49,7 +49,7 @@ def _rho_upper(R: np.ndarray) -> np.ndarray:
     return np.minimum(rows.sup.max(axis=-1), ival.sqrt(fro).sup)
 
 
-def _cholesky_ok(X: list[list[ival.Interval]], n: int, shape: tuple) -> np.ndarray:
+def cholesky_ok(X: list[list[ival.Interval]], n: int, shape: tuple) -> np.ndarray:
     """Whether interval Cholesky of the symmetric matrix X (nested lists) succeeds: proves X > 0."""
     ok = np.ones(shape, bool)
     L: list[list[ival.Interval | None]] = [[None] * n for _ in range(n)]
@@ -105,8 +105,8 @@ def _point_extremes(Ac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     lo = ev[..., 0] - delta
     hi = ev[..., -1] + delta
     shape = lo.shape
-    ok_lo = _cholesky_ok(_shifted(Ac, lo, +1.0), n, shape)
-    ok_hi = _cholesky_ok(_shifted(Ac, hi, -1.0), n, shape)
+    ok_lo = cholesky_ok(_shifted(Ac, lo, +1.0), n, shape)
+    ok_hi = cholesky_ok(_shifted(Ac, hi, -1.0), n, shape)
     if not (ok_lo.all() and ok_hi.all()):
         g_lo, g_hi = _gershgorin(Ac)
         lo = np.where(ok_lo, lo, np.minimum(g_lo, lo))
