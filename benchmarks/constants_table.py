@@ -1,0 +1,88 @@
+"""Benchmark: every constant of every shipped problem (sampled value, rigorous bound, gap, time), and the
+interval dynamics' throughput against python-flint (arb) evaluating the same enclosures, in the same run.
+
+Usage: python benchmarks/constants_table.py [--budget SECONDS] [--boxes N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import ival
+import numpy as np
+from flint import arb
+
+from certify.bounds import Budget, estimate_constants, operating_set
+from certify.bounds.regressor import Backend, M_coefficients, angle_tables, dM_coefficients
+from certify.bounds.rigorous import BBSettings, rigorous_constants
+from certify.model import PlanarArm, desired_trajectory, parameter_box
+from certify.spec import load_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+IV = Backend(ival.cos, ival.sin, lambda x: ival.Interval(float(x), float(x)))
+ARB = Backend(lambda x: x.cos(), lambda x: x.sin(), lambda x: arb(x))
+
+
+def constants_table(budget: float) -> None:
+    print(f"{'problem':18s} {'constant':10s} {'sampled':>12s} {'bound':>12s} {'gap %':>8s} {'boxes':>8s} {'time s':>7s}")
+    for path in sorted((ROOT / "problems").glob("*.yaml")):
+        spec = load_spec(path)
+        arm = PlanarArm(parameter_box(spec.robot))
+        tr = desired_trajectory(spec.trajectory, spec.robot.n)
+        op = operating_set(spec.robot, tr)
+        t = time.perf_counter()
+        sampled = estimate_constants(spec, arm, tr, op, budget=Budget())
+        t_s = time.perf_counter() - t
+        t = time.perf_counter()
+        rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_seconds=budget))
+        t_r = time.perf_counter() - t
+        for name, b in rig.named().items():
+            gap = (1 - b.bound / b.sampled if name == "m1" else b.bound / b.sampled - 1) if b.sampled else 0.0
+            st = stats.get(name)
+            print(f"{spec.name:18s} {name:10s} {b.sampled:12.6g} {b.bound:12.6g} {100 * gap:8.3f} "
+                  f"{st.boxes if st else '-':>8} {st.seconds if st else 0.0:7.2f}")
+        print(f"{spec.name:18s} sampling {t_s:.1f} s, rigorous {t_r:.1f} s")
+
+
+def throughput(boxes: int) -> None:
+    """M and dM regressor enclosures over random 3-link joint boxes: ival (vectorized) against arb."""
+    rng = np.random.default_rng(0)
+    n = 3
+    lo = rng.uniform(-3, 3, (boxes, n))
+    hi = lo + rng.uniform(0, 0.2, (boxes, n))
+    L = [0.4, 0.35, 0.25]
+    t = time.perf_counter()
+    q = [ival.Interval(lo[:, i].copy(), hi[:, i].copy()) for i in range(n)]
+    Liv = [ival.Interval(np.full(boxes, x), np.full(boxes, x)) for x in L]
+    C, S = angle_tables(q, IV)
+    M_coefficients(C, S, Liv, IV)
+    dM_coefficients(C, S, Liv, IV)
+    t_iv = time.perf_counter() - t
+    m = max(boxes // 100, 20)  # arb is slow: time a subset and scale
+    t = time.perf_counter()
+    for r in range(m):
+        qa = [arb(lo[r, i]).union(arb(hi[r, i])) for i in range(n)]
+        Ca, Sa = angle_tables(qa, ARB)
+        La = [arb(x) for x in L]
+        M_coefficients(Ca, Sa, La, ARB)
+        dM_coefficients(Ca, Sa, La, ARB)
+    t_arb = (time.perf_counter() - t) / m * boxes
+    print(f"\ninterval dynamics (M and dM regressors of a 3-link arm), {boxes} boxes:")
+    print(f"  ival (crival, vectorized): {boxes / t_iv:12.0f} boxes/s")
+    print(f"  python-flint arb (loop):   {boxes / t_arb:12.0f} boxes/s  (timed on {m} boxes)")
+    print(f"  ratio ival / arb:          {t_arb / t_iv:12.1f} x")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--budget", type=float, default=15.0, help="seconds of branch and bound per constant")
+    ap.add_argument("--boxes", type=int, default=20_000)
+    args = ap.parse_args()
+    constants_table(args.budget)
+    throughput(args.boxes)
+
+
+if __name__ == "__main__":
+    main()
