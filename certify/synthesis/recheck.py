@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import ival
 import numpy as np
 
 from ..bounds.lemma import GainSpectrum, gain_spectrum
@@ -63,6 +64,6 @@ def recheck(
     sp = gain_spectrum(Kp, Kv)
     kp_lim = (kp_max - sp.kp_max[1]) if kp_max is not None else float("inf")
     kv_lim = (kv_max - sp.kv_max[1]) if kv_max is not None else float("inf")
-    s3 = min(alpha * sp.kp_min[0] * (1 - 2**-52), sp.kv_min[0])  # alpha * lo rounded down
+    s3 = min((ival.Interval(alpha, alpha) * ival.Interval(sp.kp_min[0], sp.kp_min[0])).inf, sp.kv_min[0])
     ok = sp.kp_min[0] > 0 and sp.kv_min[0] > 0 and kp_lim >= 0 and kv_lim >= 0
     return Recheck(sp.kp_min[0], sp.kv_min[0], kp_lim, kv_lim, s3, s3_solver, ok), sp

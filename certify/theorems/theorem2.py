@@ -42,7 +42,9 @@ def applicability(spec: Spec, trajectory: DesiredTrajectory, constants: Constant
         scale = robot.gravity.hi * sum(l.mass.hi for l in robot.links) * sum(l.length.hi for l in robot.links)
         if robot.payload is not None:
             scale += robot.gravity.hi * robot.payload.mass.hi * sum(l.length.hi for l in robot.links)
-        if constants.goal_gravity.bound > GOAL_GRAVITY_NOISE * max(scale, 1.0):
+        # a rigorous enclosure must be exactly 0; a sampled one may carry floating-point noise
+        noise = 0.0 if constants.goal_gravity.rigorous else GOAL_GRAVITY_NOISE * max(scale, 1.0)
+        if constants.goal_gravity.bound > noise:
             reasons.append(
                 "gravity at the goal not known: the uncertain parameters change G(goal) by up to "
                 f"{constants.goal_gravity.bound:.4g} N m (eq. 22); declare controller.gravity_at_goal: measured "
