@@ -19,6 +19,11 @@ def _f(x, digits: int = 4) -> str:
     return str(x)
 
 
+def _row(*cells) -> str:
+    """One GFM table row; pipes inside a cell (norms, absolute values) are escaped."""
+    return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
+
+
 def _matrix(K) -> str:
     if K is None:
         return "—"
@@ -71,7 +76,7 @@ def render_markdown(cert: dict) -> str:
     if cert["requirements"]:
         L.append("\n| requirement | required | achieved | met |\n|---|---|---|---|")
         for r in cert["requirements"]:
-            L.append(f"| {r['name']} | {_f(r['required'])} | {_f(r['achieved'])} | {_f(r['met'])} |")
+            L.append(_row(r["name"], _f(r["required"]), _f(r["achieved"]), _f(r["met"])))
 
     L.append("\n## Controller (paper eq. 14)")
     if ctrl is None:
@@ -82,7 +87,7 @@ def render_markdown(cert: dict) -> str:
 
     L.append("\n## Uncertain parameters\n\n| parameter | nominal (controller) | range (true robot) |\n|---|---|---|")
     for name, p in cert["operating_set"]["parameters"].items():
-        L.append(f"| `{name}` | {_f(p['nominal'], 6)} | [{_f(p['lo'], 6)}, {_f(p['hi'], 6)}] |")
+        L.append(_row(f"`{name}`", _f(p["nominal"], 6), f"[{_f(p['lo'], 6)}, {_f(p['hi'], 6)}]"))
     r = cert["operating_set"]["joint_limit_radius_E"]
     L.append(
         f"\nJoint angles range over {cert['operating_set']['joint_box']} rad"
@@ -94,15 +99,12 @@ def render_markdown(cert: dict) -> str:
     consts = cert["constants"]
     for key, meaning in CONSTANT_ROWS:
         c = consts[key]
-        L.append(
-            f"| {key} | {meaning} | {_f(c['sampled'], 6)} | {_f(c['bound'], 6)} | {_gap(c)} | {_f(c['rigorous'])} "
-            f"| {c['method']} |"
-        )
+        L.append(_row(key, meaning, _f(c["sampled"], 6), _f(c["bound"], 6), _gap(c), _f(c["rigorous"]), c["method"]))
     if "beta0" in consts:
         L.append("\nThe bounds (13) at this alpha: ||N_u|| <= beta0 + beta1 ||y|| + beta2 ||y||^2, "
                  "||Vm_u|| <= beta3 + beta4 ||y||.\n\n| | sampled | bound used |\n|---|---|---|")
         for k in ("beta0", "beta1", "beta2", "beta3", "beta4"):
-            L.append(f"| {k} | {_f(consts[k]['sampled'], 6)} | {_f(consts[k]['bound'], 6)} |")
+            L.append(_row(k, _f(consts[k]["sampled"], 6), _f(consts[k]["bound"], 6)))
 
     if t1 is not None:
         L.append("\n## Lemma (16) and Theorem 1 (uniform ultimate boundedness)")
@@ -169,15 +171,11 @@ def render_markdown(cert: dict) -> str:
     L.append("\n## Against the original paper [6]")
     L.append(f"\n[6]'s restrictions: {base['restrictions']}.\n")
     L.append("| | addendum (this design) | [6] |\n|---|---|---|")
-    L.append(f"| alpha | {_f(ctrl['alpha'] if ctrl else None)} | {_f(base.get('alpha'))} |")
-    L.append(f"| xi1 | {_f(t1['xi1'] if t1 else None)} | {_f(base.get('xi1'))} |")
-    L.append(
-        f"| ultimate bound on ||E|| | {_f(t1['ultimate_bound_E'] if t1 else None)} | {_f(base.get('ultimate_bound_E'))} |"
-    )
-    L.append(
-        f"| region of attraction | {_f(t1['region_of_attraction_y'] if t1 else None)} | "
-        f"{_f(base.get('region_of_attraction_y'))} |"
-    )
+    L.append(_row("alpha", _f(ctrl["alpha"] if ctrl else None), _f(base.get("alpha"))))
+    L.append(_row("xi1", _f(t1["xi1"] if t1 else None), _f(base.get("xi1"))))
+    L.append(_row("ultimate bound on ||E||", _f(t1["ultimate_bound_E"] if t1 else None), _f(base.get("ultimate_bound_E"))))
+    L.append(_row("region of attraction ||y(0)||", _f(t1["region_of_attraction_y"] if t1 else None),
+                  _f(base.get("region_of_attraction_y"))))
     L.append("\n" + _gain_sentence(t1, base))
 
     sim = cert["simulation"]

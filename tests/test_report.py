@@ -1,0 +1,37 @@
+"""report.md: verdict first, every table row has as many cells as its header (pipes in norms escaped)."""
+
+from __future__ import annotations
+
+import re
+
+from certify.certificate import certificate
+from certify.report import render_markdown
+from tests.conftest import fast_outcome
+
+
+def _cells(row: str) -> int:
+    return len(re.split(r"(?<!\\)\|", row.strip())) - 2
+
+
+def test_tables_are_well_formed(problem):
+    md = render_markdown(certificate(fast_outcome(problem)))
+    lines = md.splitlines()
+    assert lines[0] == f"# certify: {problem}"
+    assert any(line.startswith("**Verdict: ESTIMATED") for line in lines[:6])
+    header = None
+    for line in lines:
+        if line.startswith("|"):
+            if header is None:
+                header = _cells(line)
+            assert _cells(line) == header, line
+        else:
+            header = None
+    assert "\\|\\|E\\|\\|" in md  # the norm in the baseline table is escaped
+
+
+def test_user_text_cannot_break_the_report():
+    out = fast_outcome("planar2-payload")
+    cert = certificate(out)
+    cert["description"] = "a | b || c"
+    md = render_markdown(cert)
+    assert "a | b || c" in md  # prose outside tables is left as written
