@@ -52,11 +52,12 @@ CONSTANT_ROWS = [
 ]
 
 
-def _gap(c: dict) -> str:
+def _gap(c: dict, lower: bool = False) -> str:
+    """bound/sampled - 1 for sups, 1 - bound/sampled for the inf m1: how much the proof gives away."""
     b, s = c.get("bound"), c.get("sampled")
     if b is None or s is None or s == 0:
         return "—"
-    return f"{(b / s - 1) * 100:.2g} %"
+    return f"{(1 - b / s if lower else b / s - 1) * 100:.2g} %"
 
 
 def render_markdown(cert: dict) -> str:
@@ -99,7 +100,7 @@ def render_markdown(cert: dict) -> str:
     consts = cert["constants"]
     for key, meaning in CONSTANT_ROWS:
         c = consts[key]
-        L.append(_row(key, meaning, _f(c["sampled"], 6), _f(c["bound"], 6), _gap(c), _f(c["rigorous"]), c["method"]))
+        L.append(_row(key, meaning, _f(c["sampled"], 6), _f(c["bound"], 6), _gap(c, key == "m1"), _f(c["rigorous"]), c["method"]))
     if "beta0" in consts:
         L.append("\nThe bounds (13) at this alpha: ||N_u|| <= beta0 + beta1 ||y|| + beta2 ||y||^2, "
                  "||Vm_u|| <= beta3 + beta4 ||y||.\n\n| | sampled | bound used |\n|---|---|---|")
