@@ -292,6 +292,29 @@ def _face_corners(plo: np.ndarray, phi: np.ndarray, face: np.ndarray, n: int):
     return X, s
 
 
+def _corner_norm_lower(X: np.ndarray) -> np.ndarray:
+    """Lower bounds of ||x_j|| for corner directions X (N, K, n)."""
+    sq = ival.sqr(point(X[..., 0]))
+    for k in range(1, X.shape[-1]):
+        sq = sq + ival.sqr(point(X[..., k]))
+    return ival.sqrt(sq).inf
+
+
+def _jensen(plo: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Upper bound of ``sum_j lam_j ||x_j|| / ||sum_j lam_j x_j||`` over a face patch: the norm's Hessian is
+    at most 1/||x|| on the patch, so the Jensen gap is at most diam^2 / (2 min ||x||), giving
+    ``1 + diam^2 / (2 min ||x||^2)`` (second order in the patch size)."""
+    N, m = plo.shape
+    diam2 = point(np.zeros(N))
+    for k in range(m):
+        diam2 = diam2 + ival.sqr(point(phi[:, k]) - point(plo[:, k]))
+    near = np.where((plo <= 0) & (phi >= 0), 0.0, np.minimum(np.abs(plo), np.abs(phi)))
+    min2 = point(np.ones(N))
+    for k in range(m):
+        min2 = min2 + ival.sqr(point(near[:, k]))
+    return (1.0 + diam2 / (2.0 * min2)).sup
+
+
 def _vm_at(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
     """``Vm(x)_kj = sum_{link,p} w[v,link,p] sum_i c[N,link,p,i,j,k] x_i`` -> (N, V, corners, k, j)."""
     N, nl, npar, n = c.shape[0], c.shape[1], c.shape[2], c.shape[3]
@@ -407,13 +430,25 @@ def rigorous_constants(
         return _vm_at(c, w, X), X, s
 
     def c_u_eval(lo, hi, t):
+        """On a face patch, v = x/||x|| with x = sum_j lam_j x_j: by convexity and 1-homogeneity
+        ||Vm_u(v)|| <= (sum_j lam_j ||x_j|| / ||x||) max_j ||Vm_u(x_j)|| / ||x_j||, and the Jensen gap of the
+        norm bounds the ratio by 1 + diam^2 / (2 min ||x||^2): second order in the patch size, where the
+        plain scale s (1 / min ||x||) is first order away from the face centre."""
         A, X, s = vm_corners(lo, hi, t, ia.dpi)
-        return (point(_flat_max(norm_upper(A))) * point(s)).sup
+        f = norm_upper(A)  # (N, V, K)
+        ratio = (point(f) / point(_corner_norm_lower(X))[:, None, :]).sup  # (N, V, K): f(x_j) / ||x_j||
+        tight = (point(_flat_max(ratio)) * point(_jensen(lo[:, nq:], hi[:, nq:]))).sup
+        return np.minimum(tight, (point(_flat_max(f)) * point(s)).sup)
 
     def c_up_eval(lo, hi, t):
+        """||Vm_u(v) v|| <= max_{j,k} ||Vm_u(x_j) x_k|| / (||x_j|| ||x_k||) times the squared Jensen factor
+        (separate convexity in each argument, 2-homogeneity), or the plain s^2 bound if smaller."""
         A, X, s = vm_corners(lo, hi, t, ia.dpi)
-        vec = _matvec(A, X)
-        return (point(_flat_max(vector_norm_upper(vec))) * ival.sqr(point(s))).sup
+        h = vector_norm_upper(_matvec(A, X))  # (N, V, Kj, Kk)
+        xl = _corner_norm_lower(X)  # (N, K)
+        ratio = (point(h) / (point(xl)[:, None, :, None] * point(xl)[:, None, None, :])).sup
+        tight = (point(_flat_max(ratio)) * ival.sqr(point(_jensen(lo[:, nq:], hi[:, nq:])))).sup
+        return np.minimum(tight, (point(_flat_max(h)) * ival.sqr(point(s))).sup)
 
     c_u = run("c_u", c_u_eval, flo, fhi, faces, sampled.c_u)
     c_up = run("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime)

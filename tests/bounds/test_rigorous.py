@@ -164,3 +164,30 @@ def test_rigorous_constants_bound_the_samples_on_every_problem(problem):
         maximize_bound(lambda lo, hi, t: np.full(len(lo), 0.9 * rig.m3.bound), np.zeros((1, 1)), np.ones((1, 1)),
                        [0], rig.m3.bound)
     assert dataclasses.replace(rig, m3=dataclasses.replace(rig.m3, rigorous=False)).rigorous is False
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.integers(2, 4), st.floats(0.001, 1.0))
+def test_jensen_factor_bounds_the_normalisation_on_face_patches(seed, n, width):
+    """sum_j lam_j ||x_j|| / ||sum_j lam_j x_j|| <= the Jensen factor, for random patches and weights; and
+    the corner-normalised c_u bound holds for random unit directions of the patch (convexity, homogeneity)."""
+    import itertools
+
+    from certify.bounds.rigorous import _corner_norm_lower, _jensen
+
+    rng = np.random.default_rng(seed)
+    m = n - 1
+    plo = rng.uniform(-1, 1 - width, (1, m))
+    phi = plo + width
+    corners = np.array(list(itertools.product([0, 1], repeat=m)), float)
+    X = np.concatenate([np.ones((len(corners), 1)), plo + corners * (phi - plo)], axis=1)[None]
+    J = _jensen(plo, phi)[0]
+    xl = _corner_norm_lower(X)[0]
+    A = rng.normal(size=(n, n, n))  # a random linear map v -> Vm(v) = sum_i A_i v_i
+    f = lambda v: np.linalg.norm(np.tensordot(v, A, axes=1), 2)  # noqa: E731
+    top = max(f(x) / l for x, l in zip(X[0], xl))
+    for _ in range(50):
+        lam = rng.dirichlet(np.ones(len(corners)))
+        x = lam @ X[0]
+        assert (lam * np.linalg.norm(X[0], axis=1)).sum() / np.linalg.norm(x) <= J * (1 + 1e-12)
+        assert f(x / np.linalg.norm(x)) <= top * J * (1 + 1e-12)
