@@ -535,34 +535,42 @@ def _trajectory_bounds(tr: DesiredTrajectory, sampled: Constants, settings: BBSe
         return (Bound(sampled.v_d.sampled, up(sp.velocity), True, how),
                 Bound(sampled.lambda3.sampled, up(sp.acceleration), True, how))
     assert isinstance(sp, Sinusoid)
-    A, w, ph = (np.array(x, float) for x in (sp.amplitude, sp.omega, sp.phase))
-    period = _common_period(sp.omega, sp.amplitude)
+    # The desired trajectory is the one the spec writes, with its decimals (0.8 rad/s is 4/5, not the double
+    # nearest to it): the shortest decimal of each double is the number the user wrote, and every number
+    # below is its outward enclosure. (The controller's floating-point evaluation of q_d(t) is outside the
+    # model, like the rest of its floating-point arithmetic.)
+    dec = [[_decimal(x) for x in xs] for xs in (sp.amplitude, sp.omega, sp.phase)]
+    A, w, ph = ([ival.Interval(x, x) for x in xs] for xs in dec)
+    period = _common_period(dec[1], dec[0])
     out = []
-    for k, (coef, trig, samp) in enumerate(((A * w, ival.cos, sampled.v_d.sampled), (A * w * w, ival.sin, sampled.lambda3.sampled))):
-        crude = vector_norm_upper([point(np.array(c)) for c in (A * w if k == 0 else A * w * w)])
+    for k, samp in enumerate((sampled.v_d.sampled, sampled.lambda3.sampled)):
+        coefs = [A[i] * w[i] * (w[i] if k == 1 else 1.0) for i in range(len(A))]
+        crude = float(vector_norm_upper(coefs))
         if period is None:
-            out.append(Bound(samp, float(crude), True, "sqrt of the sum of squared amplitudes (incommensurate frequencies)"))
+            out.append(Bound(samp, crude, True, "sqrt of the sum of squared amplitudes (incommensurate frequencies)"))
             continue
+        trig = ival.cos if k == 0 else ival.sin
 
-        def ev(lo, hi, _t, coef=coef, trig=trig, k=k):
+        def ev(lo, hi, _t, coefs=coefs, trig=trig):
             t = ival.Interval(lo[:, 0].copy(), hi[:, 0].copy())
-            comps = []
-            for i in range(len(A)):
-                c = point(np.array(A[i])) * point(np.array(w[i]))
-                if k == 1:
-                    c = c * point(np.array(w[i]))
-                comps.append(c * trig(point(np.array(w[i])) * t + point(np.array(ph[i]))))
+            comps = [coefs[i] * trig(w[i] * t + ph[i]) for i in range(len(A))]
             return np.minimum(vector_norm_upper(comps), crude)
 
         res = maximize_bound(ev, np.array([[0.0]]), np.array([[period]]), [0], samp, tol=settings.tol / 10,
-                             max_boxes=20_000, max_seconds=settings.max_seconds)
-        out.append(Bound(samp, res.bound, True, f"interval branch and bound over one period: {res.boxes} boxes"))
+                             max_boxes=50_000, max_seconds=settings.max_seconds)
+        out.append(Bound(samp, res.bound, True, f"interval branch and bound over the common period: {res.boxes} boxes"))
     return out[0], out[1]
 
 
-def _common_period(omega: tuple[float, ...], amplitude: tuple[float, ...]) -> float | None:
-    """An upper bound on a common period of the moving joints (None if none short enough exists)."""
-    ws = [Fraction(x) for x, a in zip(omega, amplitude) if a != 0]
+def _decimal(x: float) -> Fraction:
+    """The decimal a double came from in the spec (its shortest representation)."""
+    return Fraction(repr(float(x)))
+
+
+def _common_period(omega: list[Fraction], amplitude: list[Fraction]) -> float | None:
+    """An upper bound on a common period of the moving joints (None if none exists within 50 periods of the
+    fastest joint: then the sup is bounded by its cap)."""
+    ws = [abs(x) for x, a in zip(omega, amplitude) if a != 0 and x != 0]
     if not ws:
         return None
     num = [w.numerator for w in ws]
@@ -574,7 +582,8 @@ def _common_period(omega: tuple[float, ...], amplitude: tuple[float, ...]) -> fl
     shortest = min(1 / w for w in ws)
     if L > 50 * shortest:
         return None
-    return float((point(np.array(2 * math.pi)) * ival.Interval(L, L)).sup) * (1 + 1e-15)
+    two_pi = 2 * ival.Interval(math.pi, math.nextafter(math.pi, 4.0))  # encloses pi
+    return float((two_pi * ival.Interval(L, L)).sup)
 
 
 def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: OperatingSet, sampled: Constants, run):
