@@ -429,6 +429,8 @@ def rigorous_constants(
         X, s = _face_corners(lo[:, nq:], hi[:, nq:], t, n)
         return _vm_at(c, w, X), X, s
 
+    tvn = TrigBasisVmNorm(ia, ia.dpi) if ia.pv.lengths_exact and n > 1 else None
+
     def c_u_eval(lo, hi, t):
         """On a face patch, v = x/||x|| with x = sum_j lam_j x_j: by convexity and 1-homogeneity
         ||Vm_u(v)|| <= (sum_j lam_j ||x_j|| / ||x||) max_j ||Vm_u(x_j)|| / ||x_j||, and the Jensen gap of the
@@ -436,6 +438,24 @@ def rigorous_constants(
         plain scale s (1 / min ||x||) is first order away from the face centre."""
         A, X, s = vm_corners(lo, hi, t, ia.dpi)
         f = norm_upper(A)  # (N, V, K)
+        if tvn is not None:
+            # the tight bound only where the cheap one exceeds the best midpoint value of the box: elsewhere
+            # the entry cannot be the box's maximum
+            approx = np.linalg.norm((A.inf + A.sup) / 2, 2, axis=(-2, -1)) / _corner_norm_lower(X)[:, None, :]
+            top = (f / _corner_norm_lower(X)[:, None, :]) > approx.reshape(len(f), -1).max(axis=1)[:, None, None]
+            idx = np.nonzero(top)  # (box, vertex, corner) triples
+            if len(idx[0]):
+                qlo, qhi = lo[:, :nq], hi[:, :nq]
+                bq = tvn.trig.basis(qlo, qhi, rest)
+                bflat = [ival.Interval(b.inf[idx[0]], b.sup[idx[0]]) for b in bq]
+                qc = (qlo + qhi) / 2
+                b0 = tvn.trig.basis(qc, qc, rest)
+                b0flat = [ival.Interval(b.inf[idx[0]], b.sup[idx[0]]) for b in b0]
+                half = (point(qhi) - point(qc)).sup
+                half = np.maximum(half, (point(qc) - point(qlo)).sup)[idx[0]]
+                f = f.copy()
+                f[idx] = np.minimum(f[idx], tvn.norm_upper(idx[1], X[idx[0], idx[2]], bflat,
+                                                           (b0flat, half, tvn.derivative_maps(rest))))
         ratio = (point(f) / point(_corner_norm_lower(X))[:, None, :]).sup  # (N, V, K): f(x_j) / ||x_j||
         tight = (point(_flat_max(ratio)) * point(_jensen(lo[:, nq:], hi[:, nq:]))).sup
         return np.minimum(tight, (point(_flat_max(f)) * point(s)).sup)
@@ -741,3 +761,171 @@ class TrigBasisM:
         tight = np.where(best > 0, (point(np.maximum(best, 0.0)) / point(smax2)).inf, -np.inf)
         return tight
 
+
+
+def _linear_form_tables(n: int):
+    """Angle tables whose entries are unit vectors over the basis ``(1, C_ab, S_ab)`` (a > b): evaluating the
+    regressor on them gives each coefficient as a linear form in the trigonometric basis."""
+    pairs = [(a, b) for a in range(n) for b in range(a)]
+    nb = 1 + 2 * len(pairs)
+    e0 = np.eye(1, nb, 0)[0]
+    LF = Backend(cos=None, sin=None, const=lambda x: ival.Interval(e0 * x, e0 * x))
+    one, zero = LF.const(1.0), LF.const(0.0)
+
+    def unit(k: int) -> ival.Interval:
+        e = np.zeros(nb)
+        e[k] = 1.0
+        return ival.Interval(e, e.copy())
+
+    C = [[one] * n for _ in range(n)]
+    S = [[zero] * n for _ in range(n)]
+    for idx, (a, b) in enumerate(pairs):
+        C[a][b] = C[b][a] = unit(1 + idx)
+        S[a][b] = unit(1 + len(pairs) + idx)
+        S[b][a] = zero - S[a][b]
+    return C, S, LF, pairs, nb
+
+
+class TrigBasisVmNorm:
+    """Tight ``||Vm_u(q, x)||_2`` over joint boxes, with ``Vm_u(q, x) = sum_beta b_beta(q) A_beta(x)``.
+
+    The coefficients are rotated by the singular vectors (U, V) of the midpoint matrix, ``B = U' A V``, so the
+    top singular value is carried by one linear form in the trigonometric basis (tight to second order at a
+    stationary point); ``s^2 I - B'B`` is proven positive definite by interval Cholesky with the top direction
+    last, where off-diagonal terms enter squared; and ``||A|| <= sigma_max(U) sigma_max(V) s``.
+    """
+
+    def __init__(self, ia: IntervalArm, weights: ival.Interval):
+        n = self.n = ia.n
+        C, S, LF, pairs, nb = _linear_form_tables(n)
+        self.nb = nb
+        self.trig = TrigBasisM.__new__(TrigBasisM)
+        self.trig.n, self.trig.pairs = n, pairs
+        dY = dM_coefficients(C, S, list(ia.pv.lengths), LF)  # dY[i][p][j][k][l]: (nb,)
+        lo = np.array([[[[[dY[i][p][j][k][l].inf for l in range(n)] for k in range(n)] for j in range(n)]
+                         for p in range(4)] for i in range(n)])
+        hi = np.array([[[[[dY[i][p][j][k][l].sup for l in range(n)] for k in range(n)] for j in range(n)]
+                         for p in range(4)] for i in range(n)])
+        c = _christoffel(ival.Interval(np.moveaxis(lo, -1, 2), np.moveaxis(hi, -1, 2)))  # (link, p, nb, i, j, k)
+        acc = None
+        for li in range(n):
+            for p in range(4):
+                term = c[None, li, p] * weights[:, li, p][:, None, None, None, None]
+                acc = term if acc is None else acc + term
+        self.c = acc  # (V, nb, i, j, k)
+
+    def derivative_maps(self, dims: list[int]) -> list[np.ndarray]:
+        """``D_j`` (nb x nb, entries 0/+-1) with ``d b / d q_j = D_j b``: d C_ab = -S_ab, d S_ab = C_ab when
+        ``b < j <= a`` (a > b), else 0."""
+        pairs = self.trig.pairs
+        P = len(pairs)
+        out = []
+        for j in dims:
+            D = np.zeros((self.nb, self.nb))
+            for idx, (a, b) in enumerate(pairs):
+                if b < j <= a:
+                    D[1 + idx, 1 + P + idx] = -1.0  # d C = -S
+                    D[1 + P + idx, 1 + idx] = 1.0  # d S = C
+            out.append(D)
+        return out
+
+    def norm_upper(
+        self,
+        v: np.ndarray,
+        x: np.ndarray,
+        bq: list[ival.Interval],
+        centre: tuple[list[ival.Interval], np.ndarray, list[np.ndarray]] | None = None,
+    ) -> np.ndarray:
+        """Upper bounds of ``||Vm_u(q, x)||_2`` for flat batches: vertex indices v (M,), directions x (M, n),
+        and the basis functions' enclosures over each entry's joint box, bq: nb x (M,). With ``centre =
+        (b(q_c), half-widths (M, d), [D_j])`` the mean-value form ``T(q_c) + sum_j [-w_j, w_j] dT/dq_j(Q)`` is
+        intersected in: second order where the rotated top entry is stationary."""
+        n, nb = self.n, self.nb
+        eps = np.finfo(float).eps
+        # A_beta,kj = sum_i c[v, beta, i, j, k] x_i as mid +- rad (n terms; gamma_n bounds the rounding)
+        cm = (self.c.inf + self.c.sup) / 2
+        cr = (self.c.sup - self.c.inf) / 2 * (1 + 4 * eps)
+        g_n = (n + 2) * eps / (1 - (n + 2) * eps)
+        Am = np.einsum("mbijk,mi->mbkj", cm[v], x, optimize=True)
+        Ar = np.einsum("mbijk,mi->mbkj", cr[v] + g_n * np.abs(cm[v]), np.abs(x), optimize=True)
+        Ar = Ar * (1 + 4 * (n + 2) * eps) + 1e-300
+        bc = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (M, nb)
+        br = np.stack([(b.sup - b.inf) / 2 for b in bq], -1) * (1 + 4 * eps)
+        U, _, Vt = np.linalg.svd(np.einsum("mb,mbij->mij", bc, Am, optimize=True))
+        V = np.swapaxes(Vt, -1, -2)
+        aU, aV = np.abs(U), np.abs(V)
+        # B_beta = U' A_beta V, then T = sum_beta b_beta B_beta, as mid +- rad. Each float product or sum has
+        # its error bounded a priori by gamma_k sum |terms| (Higham, Accuracy and Stability, section 3.5); the
+        # radii use the *rotated* magnitudes |B_beta|, small off the top direction: that is the point.
+        k1 = n * n + 2
+        g1 = k1 * eps / (1 - k1 * eps)
+        Bm = np.einsum("mki,mbkj,mjs->mbis", U, Am, V, optimize=True)
+        Br = np.einsum("mki,mbkj,mjs->mbis", aU, Ar + g1 * np.abs(Am), aV, optimize=True) * (1 + 2 * k1 * eps)
+        k2 = nb + 2
+        g2 = k2 * eps / (1 - k2 * eps)
+        Tm = np.einsum("mb,mbis->mis", bc, Bm, optimize=True)
+        absB = np.abs(Bm)
+        Tr = np.einsum("mb,mbis->mis", np.abs(bc), Br + g2 * absB, optimize=True)
+        Tr = Tr + np.einsum("mb,mbis->mis", br, absB + Br, optimize=True)
+        Tr = Tr * (1 + 2 * k2 * eps) + 1e-300
+        lo_T, hi_T = Tm - Tr, Tm + Tr  # widened below by the outward sum; intersected with the centred form
+        B = [[point(Tm[:, r, c]) + ival.Interval(-Tr[:, r, c], Tr[:, r, c]) for c in range(n)] for r in range(n)]
+        if centre is not None:
+            b0, half, Ds = centre
+            c0 = np.stack([(b.inf + b.sup) / 2 for b in b0], -1)
+            r0 = np.stack([(b.sup - b.inf) / 2 for b in b0], -1) * (1 + 4 * eps)
+            Cm = np.einsum("mb,mbis->mis", c0, Bm, optimize=True)
+            Cr = np.einsum("mb,mbis->mis", np.abs(c0), Br + g2 * absB, optimize=True)
+            Cr = Cr + np.einsum("mb,mbis->mis", r0, absB + Br, optimize=True)
+            g3 = (nb + 2 * len(Ds) + 4) * eps / (1 - (nb + 2 * len(Ds) + 4) * eps)
+            for jj, D in enumerate(Ds):
+                dc = bc @ D.T  # d b / d q_j over the box, as mid +- rad (D has entries 0/+-1: exact)
+                dr = br @ np.abs(D).T
+                Dm = np.einsum("mb,mbis->mis", dc, Bm, optimize=True)
+                Dr = np.einsum("mb,mbis->mis", np.abs(dc), Br + g2 * absB, optimize=True)
+                Dr = Dr + np.einsum("mb,mbis->mis", dr, absB + Br, optimize=True)
+                Cr = Cr + half[:, jj][:, None, None] * (np.abs(Dm) + Dr * (1 + g3))
+            Cr = Cr * (1 + 2 * g3) + 1e-300
+            B = [[ival.Interval(
+                np.maximum((point(Tm[:, r, c]) - point(Tr[:, r, c])).inf, (point(Cm[:, r, c]) - point(Cr[:, r, c])).inf),
+                np.minimum((point(Tm[:, r, c]) + point(Tr[:, r, c])).sup, (point(Cm[:, r, c]) + point(Cr[:, r, c])).sup),
+            ) for c in range(n)] for r in range(n)]
+        del lo_T, hi_T
+        G = [[None] * n for _ in range(n)]
+        for a in range(n):
+            for b in range(a, n):
+                g = None
+                for k in range(n):
+                    t = B[k][a] * B[k][b]
+                    g = t if g is None else g + t
+                G[a][b] = G[b][a] = g
+        s2 = G[0][0].sup
+        for j in range(1, n):
+            off = np.maximum(np.abs(G[0][j].inf), np.abs(G[0][j].sup))
+            room = np.maximum(s2 - G[j][j].sup, 1e-300)
+            s2 = s2 + 2.0 * off * off / room
+        order = list(range(n - 1, -1, -1))  # the top direction (0) last
+        best = np.full(s2.shape, np.inf)
+        for grow in (0.0, 1e-6, 1e-3, 1e-1):
+            cand = s2 * (1 + grow) + 1e-300
+            Xm = [[(point(cand) if a == b else point(np.zeros_like(cand))) - G[order[a]][order[b]] for b in range(n)]
+                  for a in range(n)]
+            best = np.where(cholesky_ok(Xm, n, cand.shape) & (cand < best), cand, best)
+        ok = np.isfinite(best)
+        bound = ival.sqrt(point(np.where(ok, best, 0.0))) * _sigma_max(U) * _sigma_max(V)
+        return np.where(ok, bound.sup, np.inf)
+
+
+def _sigma_max(W: np.ndarray) -> ival.Interval:
+    """Enclosure containing sigma_max(W) for nearly orthogonal W (M, n, n): sqrt(1 + ||W'W - I||_F)."""
+    n = W.shape[-1]
+    Wp = point(W)
+    dev = point(np.zeros(W.shape[:-2]))
+    for a in range(n):
+        for b in range(n):
+            g = None
+            for k in range(n):
+                t = Wp[..., k, a] * Wp[..., k, b]
+                g = t if g is None else g + t
+            dev = dev + ival.sqr(g - (1.0 if a == b else 0.0))
+    return ival.sqrt(1.0 + ival.sqrt(dev))

@@ -191,3 +191,42 @@ def test_jensen_factor_bounds_the_normalisation_on_face_patches(seed, n, width):
         x = lam @ X[0]
         assert (lam * np.linalg.norm(X[0], axis=1)).sum() / np.linalg.norm(x) <= J * (1 + 1e-12)
         assert f(x / np.linalg.norm(x)) <= top * J * (1 + 1e-12)
+
+
+def test_tight_coriolis_norm_encloses_the_matrices_it_bounds():
+    """The rotated, mean-value bound on ||Vm_u(q, x)|| covers the norm at random joint angles of each box
+    (parameter vertex and direction fixed), on the three-link problem."""
+    from certify.bounds.rigorous import TrigBasisVmNorm
+    from certify.model import parameter_box
+    from certify.spec import load_spec
+
+    spec = load_spec(ROOT / "problems" / "planar3-coulomb.yaml")
+    arm = PlanarArm(parameter_box(spec.robot))
+    ia = IntervalArm(arm)
+    tvn = TrigBasisVmNorm(ia, ia.dpi)
+    rng = np.random.default_rng(3)
+    M = 64
+    qlo = rng.uniform(-2.5, 2.3, (M, 2))
+    qhi = qlo + rng.uniform(0.001, 0.3, (M, 2))
+    v = rng.integers(0, ia.dpi.shape[0], M)
+    x = rng.normal(size=(M, 3))
+    bq = tvn.trig.basis(qlo, qhi, [1, 2])
+    qc = (qlo + qhi) / 2
+    b0 = tvn.trig.basis(qc, qc, [1, 2])
+    half = (qhi - qlo) / 2 * (1 + 1e-12)
+    ub = tvn.norm_upper(v, x, bq, (b0, half, tvn.derivative_maps([1, 2])))
+    # the vertex's parameters in theta-space are not unique (pi-hull); compare in pi-space via the regressor:
+    # Vm_u(q, x) = sum_i c_i(q, dpi_v) x_i, evaluated in floats at random q in the box
+    from certify.bounds.regressor import Backend, angle_tables, dM_coefficients
+
+    fb = Backend(np.cos, np.sin, lambda z: np.float64(z))
+    L = [float(l.inf) for l in ia.pv.lengths]
+    dpi = (ia.dpi.inf + ia.dpi.sup) / 2
+    for m in range(M):
+        for _ in range(10):
+            q = np.concatenate([[0.0], rng.uniform(qlo[m], qhi[m])])
+            dY = np.array(dM_coefficients(*angle_tables(list(q), fb), L, fb))  # (link, p, j, k, l)
+            dM = np.einsum("lp,lpjkm->jkm", dpi[v[m]], dY)
+            c = 0.5 * (np.einsum("ikj->ijk", dM) + np.einsum("jki->ijk", dM) - np.einsum("kij->ijk", dM))
+            Vm = np.einsum("ijk,i->kj", c, x[m])
+            assert np.linalg.norm(Vm, 2) <= ub[m] * (1 + 1e-9) + 1e-12
