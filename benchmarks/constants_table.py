@@ -55,7 +55,7 @@ def throughput(boxes: int) -> None:
     L = [0.4, 0.35, 0.25]
     t = time.perf_counter()
     q = [ival.Interval(lo[:, i].copy(), hi[:, i].copy()) for i in range(n)]
-    Liv = [ival.Interval(np.full(boxes, x), np.full(boxes, x)) for x in L]
+    Liv = [ival.Interval(x, x) for x in L]  # scalars, as in certify.bounds.rigorous
     C, S = angle_tables(q, IV)
     M_coefficients(C, S, Liv, IV)
     dM_coefficients(C, S, Liv, IV)

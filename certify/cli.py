@@ -47,8 +47,9 @@ def _parser(check: bool) -> argparse.ArgumentParser:
     p.add_argument("--fast", action="store_true", help="sampled constants with a small budget: an estimate, never a proof")
     p.add_argument("--tol", type=float, default=0.01, metavar="T",
                    help="branch and bound stops when bound/sampled - 1 <= T for every constant (default 0.01)")
-    p.add_argument("--budget", type=float, default=15.0, metavar="S",
-                   help="seconds of branch and bound per constant at most (default 15)")
+    p.add_argument("--budget", type=float, default=45.0, metavar="S",
+                   help="seconds of branch and bound per constant at most (default 45); the bound is valid "
+                        "either way, the report shows the gap reached")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     p.add_argument("--version", action="version", version=f"certify {__version__}")
     return p

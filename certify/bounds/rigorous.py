@@ -55,12 +55,58 @@ IV = Backend(ival.cos, ival.sin, lambda x: ival.Interval(float(x), float(x)))
 
 @dataclass(frozen=True)
 class BBSettings:
-    """Tolerance (relative gap bound/sampled - 1) and budget per constant."""
+    """Tolerance (relative gap bound/sampled - 1), budget per constant, and worker processes for the
+    independent searches (the machine this is built for has 2 cores)."""
 
     tol: float = 0.01
-    max_boxes: int = 300_000
-    max_seconds: float = 15.0
+    max_boxes: int = 1_000_000
+    max_seconds: float = 45.0
     batch: int = 256
+    workers: int = 2
+
+
+@dataclass(frozen=True)
+class _Job:
+    """One constant's branch and bound: ``sup sign * evaluate`` over the starting boxes."""
+
+    name: str
+    evaluate: Callable
+    lo: np.ndarray
+    hi: np.ndarray
+    tags: object
+    sampled: Bound
+    sign: float
+    settings: BBSettings
+
+    def __call__(self) -> BBResult:
+        st = self.settings
+        return maximize_bound(
+            lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t),
+            self.lo, self.hi, self.tags, self.sign * self.sampled.sampled,
+            tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
+        )
+
+
+_JOBS: list[_Job] = []  # read by forked workers (closures cannot be pickled, but fork inherits them)
+
+
+def _run_job(i: int) -> BBResult:
+    return _JOBS[i]()
+
+
+def _run_jobs(jobs: list[_Job], workers: int) -> list[BBResult]:
+    """Run independent searches in forked processes (Linux); sequentially where fork is unavailable."""
+    import multiprocessing as mp
+
+    if workers <= 1 or len(jobs) == 1 or "fork" not in mp.get_all_start_methods():
+        return [j() for j in jobs]
+    global _JOBS
+    _JOBS = jobs
+    try:
+        with mp.get_context("fork").Pool(min(workers, len(jobs))) as pool:
+            return pool.map(_run_job, range(len(jobs)))
+    finally:
+        _JOBS = []
 
 
 def up(x: float | Fraction) -> float:
@@ -173,8 +219,9 @@ def _q_list(qlo: np.ndarray, qhi: np.ndarray, dims: list[int], n: int, fixed: np
 
 
 def _lengths_for(pv: ParameterVertices, N: int, kinematic: list[ival.Interval] | None = None):
+    """Link lengths as scalar intervals: products of lengths then cost nothing per box."""
     L = kinematic if kinematic is not None else pv.lengths
-    return [ival.Interval(np.full(N, L[i].inf), np.full(N, L[i].sup)) for i in range(len(L))]
+    return [ival.Interval(float(L[i].inf), float(L[i].sup)) for i in range(len(L))]
 
 
 def _arr(nested, shape: tuple) -> ival.Interval:
@@ -373,23 +420,26 @@ def rigorous_constants(
     stats: dict[str, BBResult] = {}
     rest = list(range(1, n))
 
-    def run(name: str, evaluate, dims_lo, dims_hi, tags, sampled_bound: Bound, sign: float = 1.0) -> Bound:
-        say(f"rigorous: {name}")
-        sampled_value = sampled_bound.sampled
-        res = maximize_bound(
-            lambda lo, hi, t: sign * evaluate(lo, hi, t),
-            dims_lo, dims_hi, tags, sign * sampled_value,
-            tol=settings.tol, max_boxes=settings.max_boxes, max_seconds=settings.max_seconds, batch=settings.batch,
-        )
-        stats[name] = res
-        value = sign * res.bound
-        gap = (value / sampled_value - 1) * sign if sampled_value != 0 else 0.0
+    def finish(job: _Job, res: BBResult) -> Bound:
+        stats[job.name] = res
+        value = job.sign * res.bound
+        s_val = job.sampled.sampled
+        gap = (value / s_val - 1) * job.sign if s_val != 0 else 0.0
         how = (
             f"interval branch and bound: {res.boxes} boxes, {res.seconds:.2f} s, gap {gap * 100:.3g} %"
             + ("" if res.converged else " (budget spent before the tolerance)")
             + ("" if ia.pv.lengths_exact else "; uncertain lengths enclosed, not split")
         )
-        return Bound(sampled_value, value, True, how, sampled_bound.argmax, sampled_bound.evaluations + res.boxes)
+        return Bound(s_val, value, True, how, job.sampled.argmax, job.sampled.evaluations + res.boxes)
+
+    def run(name: str, evaluate, dims_lo, dims_hi, tags, sampled_bound: Bound, sign: float = 1.0) -> Bound:
+        say(f"rigorous: {name}")
+        job = _Job(name, evaluate, dims_lo, dims_hi, tags, sampled_bound, sign, settings)
+        return finish(job, job())
+
+    def run_parallel(jobs: list[_Job]) -> list[Bound]:
+        say("rigorous: " + ", ".join(j.name for j in jobs) + (f" ({settings.workers} processes)" if settings.workers > 1 else ""))
+        return [finish(j, r) for j, r in zip(jobs, _run_jobs(jobs, settings.workers))]
 
     def qbox(dims: list[int]):
         return jb[dims, 0][None, :], jb[dims, 1][None, :]
@@ -470,8 +520,11 @@ def rigorous_constants(
         tight = (point(_flat_max(ratio)) * ival.sqr(point(_jensen(lo[:, nq:], hi[:, nq:])))).sup
         return np.minimum(tight, (point(_flat_max(h)) * ival.sqr(point(s))).sup)
 
-    c_u = run("c_u", c_u_eval, flo, fhi, faces, sampled.c_u)
-    c_up = run("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime)
+    # the two most expensive searches, independent of each other: one process each
+    c_u, c_up = run_parallel([
+        _Job("c_u", c_u_eval, flo, fhi, faces, sampled.c_u, 1.0, settings),
+        _Job("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime, 1.0, settings),
+    ])
 
     # g_u, L_g over all joints
     all_q = list(range(n))
