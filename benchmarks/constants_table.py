@@ -77,7 +77,7 @@ def throughput(boxes: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--budget", type=float, default=15.0, help="seconds of branch and bound per constant")
+    ap.add_argument("--budget", type=float, default=45.0, help="seconds of branch and bound per constant (as the CLI)")
     ap.add_argument("--boxes", type=int, default=20_000)
     args = ap.parse_args()
     constants_table(args.budget)
