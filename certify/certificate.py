@@ -200,14 +200,45 @@ def certificate(out: Outcome) -> dict:
             {"name": r.name, "required": _num(r.required), "achieved": _num(r.achieved), "met": r.met}
             for r in out.requirements
         ],
-        "simulation": {
-            "runs": 0,
-            "confirmed": None,
-            "worst_E_tail": None,
-            "recording": None,
-            "note": "adversarial closed-loop simulation is not implemented in this version",
-        },
+        "simulation": _simulation(out),
         "timings_s": {k: round(v, 3) for k, v in out.timings.items()},
+    }
+
+
+def _rerun_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("rerun-sdk")
+    except PackageNotFoundError:
+        return "absent"
+
+
+def _simulation(out: Outcome) -> dict:
+    c = out.campaign
+    if c is None:
+        return {"runs": 0, "confirmed": None, "worst_E_tail": None, "recording": None, "note": out.simulation_note}
+    w = c.worst
+    ult = out.theorem1.ultimate_bound_E if out.theorem1 is not None else None
+    names = out.arm.box.names
+    return {
+        "runs": len(c.runs),
+        "confirmed": c.confirmed,
+        "plant": "Pinocchio ABA at the true parameters (independent of the tool's dynamics); LSODA, rtol 1e-8",
+        "worst_E_tail": _num(c.worst_E_tail),
+        "worst_case": {
+            "run": w.spec.label,
+            "theta": {names[i]: float(w.spec.theta[i]) for i in out.arm.box.uncertain},
+            "y0": [float(x) for x in w.spec.y0],
+            "max_y_over_envelope": _num(w.ratio),
+        },
+        "worst_E_from_rest": _num(c.worst_E_inside),
+        # certified ultimate bound on ||E|| / worst ||E|| seen in runs from y(0) = 0, which it covers for all t
+        "conservatism_ratio": _num(ult / c.worst_E_inside) if ult and c.worst_E_inside else None,
+        "violations": [{"run": r.spec.label, "what": v} for r, v in c.violations],
+        "recording": "simulation.rrd",
+        "rerun_version": _rerun_version(),
+        "seconds": round(c.seconds, 2),
     }
 
 

@@ -93,7 +93,65 @@ def _summary(cert: dict) -> list[str]:
     return lines
 
 
+def _counterexample(outcome, spec_path: str) -> dict:
+    """Everything needed to replay the first violated run."""
+    run_, what = outcome.campaign.violations[0]
+    d, t1 = outcome.design, outcome.theorem1
+    return {
+        "schema": "certify/counterexample/v1",
+        "spec": str(Path(spec_path).resolve()),
+        "spec_sha256": outcome.spec.sha256,
+        "run": run_.spec.label,
+        "violation": what,
+        "theta": [float(x) for x in run_.spec.theta],
+        "theta_names": list(outcome.arm.box.names),
+        "y0": [float(x) for x in run_.spec.y0],
+        "adversarial_friction": run_.spec.adversarial,
+        "controller": {"alpha": d.alpha, "Kp": d.Kp.tolist(), "Kv": d.Kv.tolist()},
+        "bounds": {"lambda_L": t1.lambda_L, "lambda_U": t1.lambda_U, "r1": t1.r1,
+                   "ultimate_bound_E": t1.ultimate_bound_E,
+                   "rest_time": outcome.trajectory.rest_time if (outcome.theorem2 and outcome.theorem2.holds) else None},
+    }
+
+
+def _replay(argv: list[str]) -> int:
+    """``certify replay COUNTEREXAMPLE.json``: simulate the saved run again and report what it violates."""
+    import json
+
+    import numpy as np
+
+    p = _Parser(prog="certify replay", description="Replay a saved counterexample run.")
+    p.add_argument("counterexample")
+    args = p.parse_args(argv)
+    try:
+        cx = json.loads(Path(args.counterexample).read_text())
+        spec_path = cx["spec"]
+    except (OSError, ValueError, KeyError) as exc:
+        raise SpecError(args.counterexample, "", f"not a certify counterexample file ({exc})") from None
+    from .model import PlanarArm, desired_trajectory, parameter_box
+    from .simulation.campaign import Bounds, RunSpec, simulate
+    from .spec import load_spec
+
+    spec = load_spec(spec_path)
+    arm = PlanarArm(parameter_box(spec.robot))
+    traj = desired_trajectory(spec.trajectory, spec.robot.n)
+    c, b = cx["controller"], cx["bounds"]
+    bounds = Bounds(c["alpha"], np.array(c["Kp"]), np.array(c["Kv"]), b["lambda_L"], b["lambda_U"], b["r1"],
+                    b["ultimate_bound_E"], b["rest_time"])
+    fr = spec.robot.friction
+    r = simulate(RunSpec(cx["run"], np.array(cx["theta"]), np.array(cx["y0"]), cx["adversarial_friction"]), arm, traj,
+                 bounds, spec.simulation.duration, np.array(fr.coulomb, float), float(fr.disturbance),
+                 spec.controller.gravity_at_goal == "measured")
+    for v in r.violations:
+        print(f"{cx['run']}: {v}")
+    if not r.violations:
+        print(f"{cx['run']}: no violation reproduced (max ||y||/envelope = {r.ratio:.4g})")
+    return EXIT_NOT_CERTIFIED if r.violations else EXIT_OK
+
+
 def _run(argv: list[str]) -> int:
+    if argv and argv[0] == "replay":
+        return _replay(argv[1:])
     check = bool(argv) and argv[0] == "check"
     args = _parser(check).parse_args(argv[1:] if check else argv)
     say = (lambda _m: None) if args.quiet else (lambda m: print(f"[certify] {m}", file=sys.stderr, flush=True))
@@ -115,10 +173,27 @@ def _run(argv: list[str]) -> int:
     outcome = run(spec, fast=args.fast, progress=say, settings=settings)
     cert = certificate(outcome)
     out_dir = Path(args.out) if args.out else (None if check else Path("reports") / spec.name)
+    if outcome.campaign is not None and outcome.campaign.violations:
+        print("certify: SOUNDNESS FAILURE: a simulation broke the certificate; this is a bug in certify. "
+              + "; ".join(f"{r.spec.label}: {v}" for r, v in outcome.campaign.violations[:3]), file=sys.stderr)
     if out_dir is not None:
+        report = render_markdown(cert)
         _write_atomic(out_dir / "certificate.json", dumps(cert))
-        _write_atomic(out_dir / "report.md", render_markdown(cert))
-        say(f"wrote {out_dir / 'certificate.json'} and {out_dir / 'report.md'}")
+        _write_atomic(out_dir / "report.md", report)
+        written = ["certificate.json", "report.md"]
+        if outcome.campaign is not None:
+            from .simulation.recording import write_recording
+
+            tmp = out_dir / ".simulation.rrd.tmp"
+            write_recording(str(tmp), outcome.campaign, outcome.arm, report, cert["theorem1"]["ultimate_bound_E"])
+            os.replace(tmp, out_dir / "simulation.rrd")
+            written.append("simulation.rrd")
+            if outcome.campaign.violations:
+                _write_atomic(out_dir / "counterexample.json", dumps(_counterexample(outcome, args.spec)))
+                written.append("counterexample.json")
+                print(f"certify: counterexample saved; replay it with: certify replay {out_dir / 'counterexample.json'}",
+                      file=sys.stderr)
+        say(f"wrote {', '.join(str(out_dir / w) for w in written)}")
     for line in _summary(cert):
         print(line)
     say(f"done in {time.perf_counter() - t0:.1f} s")

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,6 +20,9 @@ from .spec.types import Spec
 from .synthesis import AlphaPoint, Design, best_alpha_for_gains, evaluate_design, synthesize
 from .theorems import Baseline, Theorem1, Theorem2, baseline, theorem1, theorem2
 from .theorems.baseline import limits_for_given
+
+if TYPE_CHECKING:  # simulation imports Pinocchio: loaded only when a campaign runs
+    from .simulation.campaign import Campaign
 
 __all__ = ["Requirement", "Outcome", "run"]
 
@@ -51,6 +55,8 @@ class Outcome:
     verdict: str  # "certified" | "not_certified" | "estimated"
     reason: str
     timings: dict[str, float] = field(default_factory=dict)
+    campaign: Campaign | None = None
+    simulation_note: str = ""
 
     @property
     def requirements_met(self) -> bool:
@@ -83,11 +89,14 @@ def run(
     progress: Progress | None = None,
     seed: int = 0,
     settings: BBSettings = BBSettings(),
+    simulate: bool | None = None,
 ) -> Outcome:
     """Prove what can be proven about ``spec``'s controller (synthesizing gains when the spec has none).
 
     ``fast``: sampled constants only (an estimate); otherwise every constant is then enclosed rigorously
-    by interval branch and bound to the tolerance and budget of ``settings``.
+    by interval branch and bound to the tolerance and budget of ``settings``. ``simulate`` (default: not
+    fast) confirms a holding Theorem 1 by an adversarial closed-loop campaign on an independent plant; a
+    violation is a soundness failure and makes the verdict "not_certified".
     """
     say = progress or (lambda _m: None)
     timings: dict[str, float] = {}
@@ -146,8 +155,29 @@ def run(
     else:
         verdict = "certified"
         reason = "Theorem 1 holds in verified arithmetic with rigorous constants (interval enclosures)"
+    campaign, note = None, ""
+    if simulate is None:
+        simulate = not fast
+    if not simulate:
+        note = "not run (--fast)" if fast else "not run"
+    elif t1 is None or not t1.holds:
+        note = "not run: Theorem 1 does not hold, there is no certificate to confirm"
+    elif not traj.explicit:
+        note = "not run: a 'bounds' trajectory has no explicit q_d(t) to track"
+    else:
+        from .simulation.campaign import Bounds, run_campaign
+
+        t = time.perf_counter()
+        rest = traj.rest_time if (t2 is not None and t2.holds) else None
+        b = Bounds(design.alpha, design.Kp, design.Kv, t1.lambda_L, t1.lambda_U, t1.r1, t1.ultimate_bound_E, rest)
+        campaign = run_campaign(spec, arm, traj, b, progress=say)
+        timings["simulation"] = time.perf_counter() - t
+        if not campaign.confirmed:
+            run_, what = campaign.violations[0] if campaign.violations else (campaign.worst, "a run failed")
+            verdict = "not_certified"
+            reason = f"SOUNDNESS FAILURE: simulation broke the certificate ({run_.spec.label}: {what})"
     timings["total"] = time.perf_counter() - t0
     return Outcome(
         spec, fast, arm, traj, constants, design, search, t1, t2, base,
-        _requirements(spec, t1, t2), verdict, reason, timings,
+        _requirements(spec, t1, t2), verdict, reason, timings, campaign, note,
     )

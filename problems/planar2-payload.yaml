@@ -33,5 +33,5 @@ requirements:
 
 simulation:
   duration: 10.0
-  runs: 32
+  runs: 64
   seed: 0

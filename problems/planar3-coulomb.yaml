@@ -36,3 +36,8 @@ initial_error: 0.05
 
 requirements:
   tracking_error: 0.1
+
+simulation:
+  duration: 10.0
+  runs: 64
+  seed: 0

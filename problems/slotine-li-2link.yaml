@@ -32,3 +32,8 @@ initial_error: 0.05
 requirements:
   tracking_error: 0.05
   asymptotic: true
+
+simulation:
+  duration: 10.0
+  runs: 64
+  seed: 0

@@ -96,12 +96,19 @@ def test_exit_3_internal_error_without_traceback(monkeypatch, capsys):
 
 
 def test_exit_0_when_certified_and_requirements_met(tmp_path):
-    """Rigorous constants, verified theorem arithmetic: the Slotine-Li problem is certified."""
-    r = _certify("check", str(SLOTINE), "--quiet", "--out", str(tmp_path), cwd=tmp_path)
+    """Rigorous constants, verified theorem arithmetic, confirmed by simulation: Slotine-Li is certified.
+    (A shorter campaign than the shipped spec's, to keep the suite quick.)"""
+    spec = tmp_path / "slotine.yaml"
+    spec.write_text(SLOTINE.read_text().replace("  runs: 64", "  runs: 6").replace("  duration: 10.0\n  runs", "  duration: 4.0\n  runs"))
+    r = _certify("check", str(spec), "--quiet", "--out", str(tmp_path / "out"), cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
-    cert = json.loads((tmp_path / "certificate.json").read_text())
+    cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
     assert cert["verdict"] == "certified" and all(r["met"] for r in cert["requirements"])
     assert all(cert["constants"][k]["rigorous"] for k in ("m1", "m2", "m3", "c_u", "c_u_prime", "g_u", "L_g"))
+    sim = cert["simulation"]
+    assert sim["confirmed"] and sim["runs"] >= 6 and sim["recording"] == "simulation.rrd"
+    assert (tmp_path / "out" / "simulation.rrd").stat().st_size > 0
+    assert not (tmp_path / "out" / "counterexample.json").exists()
 
 
 def test_fast_is_never_a_proof(monkeypatch, tmp_path):
@@ -117,3 +124,21 @@ def test_fast_is_never_a_proof(monkeypatch, tmp_path):
 def test_bad_tolerance_is_a_usage_error(tmp_path):
     r = _certify(str(SLOTINE), "--tol", "2", cwd=tmp_path)
     assert r.returncode == 2 and "--tol" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_broken_certificate_is_loud_and_saves_a_replayable_counterexample(monkeypatch, tmp_path, capsys):
+    """Force every run to count as a violation: the verdict must drop to not_certified (exit 1), stderr must
+    say SOUNDNESS FAILURE, and counterexample.json must replay with `certify replay`."""
+    import certify.simulation.campaign as campaign
+
+    monkeypatch.setattr(campaign, "SLACK", -0.999999)
+    spec = tmp_path / "slotine.yaml"
+    spec.write_text(SLOTINE.read_text().replace("  runs: 64", "  runs: 2").replace("  duration: 10.0\n  runs", "  duration: 2.0\n  runs"))
+    code = cli.main([str(spec), "--quiet", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
+    assert code == 1 and cert["verdict"] == "not_certified" and "SOUNDNESS FAILURE" in cert["reason"]
+    assert "SOUNDNESS FAILURE" in err and cert["simulation"]["violations"]
+    cx = tmp_path / "out" / "counterexample.json"
+    assert json.loads(cx.read_text())["schema"] == "certify/counterexample/v1"
+    assert cli.main(["replay", str(cx)]) == 1  # still violated under the patched slack

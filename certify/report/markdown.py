@@ -180,7 +180,29 @@ def render_markdown(cert: dict) -> str:
     L.append("\n" + _gain_sentence(t1, base))
 
     sim = cert["simulation"]
-    L.append(f"\n## Simulation\n\n{sim.get('note', '')} (runs: {sim['runs']}).")
+    L.append("\n## Simulation")
+    if not sim["runs"]:
+        L.append(f"\nNo campaign: {sim.get('note', '')}.")
+    else:
+        w = sim["worst_case"]
+        L.append(
+            f"\n{sim['runs']} closed-loop runs on an independent plant ({sim['plant']}), parameters at the vertices "
+            "and inside the box, initial errors at 0 and on the sphere ||y(0)|| = initial_error, Coulomb friction "
+            "and disturbance pushing along S, then a seeded search around the worst runs."
+        )
+        L.append(f"\n- **confirmed: {_f(sim['confirmed'])}**" + ("" if sim["confirmed"] else " — SOUNDNESS FAILURE"))
+        for v in sim["violations"][:5]:
+            L.append(f"- violation in {v['run']}: {v['what']}")
+        L.append(f"- closest approach to the envelope: max ||y(t)|| / envelope = {_f(w['max_y_over_envelope'])} ({w['run']})")
+        L.append(
+            f"- worst ||E|| from y(0) = 0: {_f(sim['worst_E_from_rest'])} rad against the certified "
+            f"{_f(t1['ultimate_bound_E'] if t1 else None)} rad: conservatism ratio {_f(sim['conservatism_ratio'])}"
+        )
+        L.append(f"- worst ||E|| over the last fifth of a run: {_f(sim['worst_E_tail'])} rad")
+        L.append(
+            f"- recording: `{sim['recording']}` (rerun {sim['rerun_version']}); open it with "
+            f"`rerun {sim['recording']}`"
+        )
     L.append(
         f"\n## Reproducibility\n\n- spec: `{cert['spec_file']}` (sha256 `{cert['spec_sha256'][:16]}…`)\n"
         f"- certify {cert['tool_version']}; mode: {cert['mode']}\n- "

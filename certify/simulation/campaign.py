@@ -1,0 +1,305 @@
+"""Confirm a certificate by closed-loop simulation on the independent plant, adversarially (MATH.md 3, 4, 7).
+
+Runs: every vertex of the uncertain parameters (a random subset when there are more than half the runs),
+then random interior points; initial errors alternate between y(0) = 0 and points of the sphere
+``||y(0)|| = initial_error``; Coulomb friction and the disturbance push along S (they enter V*dot as
+``S' F``), smoothed by tanh so the integrator (LSODA, error-controlled, stiff-capable) sees a smooth field.
+Then a seeded search perturbs the worst runs' parameters and initial errors to raise
+``max_t ||y(t)|| / envelope``.
+
+Checks, each a soundness failure when violated beyond integration slack:
+- the invariant level: ``V*(t) <= max(V*(0), lambda_U r1^2)`` for all t;
+- the envelope ``||y(t)|| <= sqrt(max(V*(0), lambda_U r1^2) / lambda_L)``;
+- a run from y(0) = 0 (inside the ultimate set) keeps ``||E(t)|| <= ultimate_bound_E``;
+- under Theorem 2, V* does not grow once the trajectory has stopped.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import multiprocessing as mp
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.integrate import solve_ivp
+
+from ..model.controller import control_torque
+from ..model.planar import PlanarArm
+from ..model.trajectory import DesiredTrajectory
+from ..spec.types import Spec
+from .plant import TruePlant
+
+__all__ = ["RunSpec", "RunResult", "Campaign", "run_campaign", "simulate", "SLACK"]
+
+SLACK = 1e-3  # relative: integration error (rtol 1e-8) is far below it; a real violation is not
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One closed-loop run: true parameters, initial error y(0) = [E0; S0], and whether F is adversarial."""
+
+    label: str
+    theta: np.ndarray
+    y0: np.ndarray
+    adversarial: bool = True
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """What the certificate promises, in the numbers the checks need."""
+
+    alpha: float
+    Kp: np.ndarray
+    Kv: np.ndarray
+    lambda_L: float
+    lambda_U: float
+    r1: float
+    ultimate_E: float
+    rest_time: float | None  # Theorem 2 holds and the trajectory stops here
+
+
+@dataclass(frozen=True)
+class RunResult:
+    spec: RunSpec
+    t: np.ndarray
+    E: np.ndarray  # (T, n)
+    S: np.ndarray  # (T, n)
+    V: np.ndarray  # (T,)
+    torque: np.ndarray  # (T, n)
+    q: np.ndarray  # (T, n)
+    envelope_y: float
+    level: float
+    violations: tuple[str, ...]
+    ok: bool  # the integrator finished
+
+    @property
+    def y_norm(self) -> np.ndarray:
+        return np.sqrt((self.E**2).sum(1) + (self.S**2).sum(1))
+
+    @property
+    def ratio(self) -> float:
+        """max ||y(t)|| / envelope: how close the run came to the certified bound (<= 1)."""
+        return float(self.y_norm.max() / self.envelope_y) if self.envelope_y > 0 else 0.0
+
+    @property
+    def E_tail(self) -> float:
+        """max ||E|| over the last fifth of the run."""
+        k = max(int(0.8 * len(self.t)), 0)
+        return float(np.sqrt((self.E[k:] ** 2).sum(1)).max())
+
+
+@dataclass(frozen=True)
+class Campaign:
+    runs: tuple[RunResult, ...]
+    seconds: float
+
+    @property
+    def violations(self) -> list[tuple[RunResult, str]]:
+        return [(r, v) for r in self.runs for v in r.violations]
+
+    @property
+    def confirmed(self) -> bool:
+        return all(r.ok for r in self.runs) and not self.violations
+
+    @property
+    def worst(self) -> RunResult:
+        return max(self.runs, key=lambda r: (bool(r.violations), r.ratio))
+
+    @property
+    def worst_E_tail(self) -> float:
+        return max(r.E_tail for r in self.runs)
+
+    @property
+    def worst_E_inside(self) -> float | None:
+        """max ||E(t)|| over all t of the runs that start inside the ultimate set (y(0) = 0): what the
+        certified ultimate bound on ||E|| covers for all t, whether or not the error then decays."""
+        inside = [float(np.sqrt((r.E**2).sum(1)).max()) for r in self.runs if not np.any(r.spec.y0)]
+        return max(inside) if inside else None
+
+
+# ---- one run ----------------------------------------------------------------------------------------------------
+
+
+def simulate(
+    run: RunSpec,
+    arm: PlanarArm,
+    traj: DesiredTrajectory,
+    bounds: Bounds,
+    duration: float,
+    coulomb: np.ndarray,
+    disturbance: float,
+    gravity_measured: bool,
+    samples: int = 1500,
+) -> RunResult:
+    """Integrate plant (1) under controller (14) from y(0); controller = tool's model, plant = Pinocchio."""
+    n = arm.n
+    plant = TruePlant(arm.box, run.theta)
+    a, Kp, Kv = bounds.alpha, bounds.Kp, bounds.Kv
+    offset = 0.0
+    if gravity_measured and traj.goal is not None:  # the static torque at the goal is measured: G(goal) - G_k(goal)
+        offset = plant.gravity(traj.goal) - arm.G(traj.goal, arm.theta_k)
+    eps = 1e-3
+
+    def forces(t, x):
+        q, qd = x[:n], x[n:]
+        q_d, v_d, a_d = traj.q(t)[0], traj.qd(t)[0], traj.qdd(t)[0]
+        T = control_torque(arm, a, Kp, Kv, q, qd, q_d, v_d, a_d, offset)
+        E, Edot = q_d - q, v_d - qd
+        S = Edot + a * E
+        extra = np.zeros(n)
+        if run.adversarial:  # S' F as large as the bounds allow (smoothed sign)
+            extra = coulomb * np.tanh(S / eps) + disturbance * S / np.sqrt(S @ S + eps * eps)
+        return q, qd, T, extra, E, S
+
+    def rhs(t, x):
+        q, qd, T, extra, _, _ = forces(t, x)
+        return np.concatenate([qd, plant.qdd(q, qd, T, extra)])
+
+    E0, S0 = run.y0[:n], run.y0[n:]
+    q0 = traj.q(0.0)[0] - E0
+    qd0 = traj.qd(0.0)[0] - (S0 - a * E0)
+    t_eval = np.linspace(0.0, duration, samples)
+    sol = solve_ivp(rhs, (0.0, duration), np.concatenate([q0, qd0]), method="LSODA", t_eval=t_eval,
+                    rtol=1e-8, atol=1e-10)
+    X = sol.y.T
+    t = sol.t
+    E = np.empty((len(t), n))
+    S = np.empty((len(t), n))
+    V = np.empty(len(t))
+    torque = np.empty((len(t), n))
+    for k in range(len(t)):
+        q, qd, T, _, e, s = forces(t[k], X[k])
+        M = pin.crba(plant.model, plant.data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        E[k], S[k], torque[k] = e, s, T
+        V[k] = 0.5 * s @ M @ s + 0.5 * e @ Kp @ e  # (15), with the true inertia
+    level = max(V[0], bounds.lambda_U * bounds.r1**2)
+    envelope = math.sqrt(level / bounds.lambda_L)
+    viol = []
+    ok = sol.status == 0
+    if not ok:
+        viol.append(f"integration failed: {sol.message}")
+    if V.max() > level * (1 + SLACK):
+        k = int(V.argmax())
+        viol.append(f"V* = {V[k]:.6g} at t = {t[k]:.4g} s exceeds the invariant level {level:.6g}")
+    yn = np.sqrt((E**2).sum(1) + (S**2).sum(1))
+    if yn.max() > envelope * (1 + SLACK):
+        k = int(yn.argmax())
+        viol.append(f"||y|| = {yn[k]:.6g} at t = {t[k]:.4g} s leaves the envelope {envelope:.6g}")
+    if not np.any(run.y0):
+        En = np.sqrt((E**2).sum(1))
+        if En.max() > bounds.ultimate_E * (1 + SLACK):
+            k = int(En.argmax())
+            viol.append(f"||E|| = {En[k]:.6g} at t = {t[k]:.4g} s leaves the ultimate bound {bounds.ultimate_E:.6g}")
+    if bounds.rest_time is not None and bounds.rest_time < duration:
+        after = t >= bounds.rest_time
+        Va = V[after]
+        if len(Va) > 1 and np.any(np.diff(Va) > SLACK * max(Va[0], 1e-12)):
+            viol.append("V* grows after the trajectory stopped (Theorem 2)")
+    return RunResult(run, t, E, S, V, torque, X[:, :n], envelope, level, tuple(viol), ok)
+
+
+# ---- the campaign -------------------------------------------------------------------------------------------------
+
+
+def _plan(spec: Spec, arm: PlanarArm, rng: np.random.Generator) -> list[RunSpec]:
+    box = arm.box
+    unc = box.uncertain
+    n = arm.n
+    total = max(spec.simulation.runs, 2)
+    corners = list(itertools.product([0, 1], repeat=len(unc)))
+    if len(corners) > total // 2:
+        pick = rng.choice(len(corners), size=total // 2, replace=False)
+        corners = [corners[i] for i in pick]
+    thetas = []
+    for c in corners:
+        th = box.nominal.copy()
+        th[unc] = np.where(np.array(c, bool), box.hi[unc], box.lo[unc])
+        thetas.append(("vertex", th))
+    while len(thetas) < total:
+        th = box.nominal.copy()
+        th[unc] = rng.uniform(box.lo[unc], box.hi[unc])
+        thetas.append(("interior", th))
+    runs = []
+    for k, (kind, th) in enumerate(thetas):
+        if k % 2 == 0 or spec.initial_error == 0:
+            y0 = np.zeros(2 * n)
+        else:
+            d = rng.normal(size=2 * n)
+            y0 = spec.initial_error * d / np.linalg.norm(d) * (1 - 1e-9)
+        runs.append(RunSpec(f"{kind} {k + 1}", th, y0))
+    return runs
+
+
+_CTX: dict = {}
+
+
+def _worker(i: int) -> RunResult:
+    c = _CTX
+    return simulate(c["runs"][i], c["arm"], c["traj"], c["bounds"], c["duration"], c["coulomb"], c["dist"], c["measured"])
+
+
+def _map(runs: list[RunSpec], ctx: dict, workers: int, say: Progress) -> list[RunResult]:
+    global _CTX
+    _CTX = {**ctx, "runs": runs}
+    out: list[RunResult] = []
+    try:
+        if workers > 1 and "fork" in mp.get_all_start_methods() and len(runs) > 1:
+            with mp.get_context("fork").Pool(workers) as pool:
+                for k, r in enumerate(pool.imap(_worker, range(len(runs)))):
+                    out.append(r)
+                    if (k + 1) % 8 == 0 or k + 1 == len(runs):
+                        say(f"simulation: {k + 1}/{len(runs)} runs")
+        else:
+            for k in range(len(runs)):
+                out.append(_worker(k))
+                if (k + 1) % 8 == 0 or k + 1 == len(runs):
+                    say(f"simulation: {k + 1}/{len(runs)} runs")
+    finally:
+        _CTX = {}
+    return out
+
+
+def run_campaign(
+    spec: Spec,
+    arm: PlanarArm,
+    traj: DesiredTrajectory,
+    bounds: Bounds,
+    *,
+    workers: int = 2,
+    search: int = 8,
+    progress: Progress | None = None,
+) -> Campaign:
+    """The whole campaign: planned runs, then a seeded adversarial search around the worst ones."""
+    say = progress or (lambda _m: None)
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(spec.simulation.seed)
+    fr = spec.robot.friction
+    ctx = {
+        "arm": arm, "traj": traj, "bounds": bounds, "duration": spec.simulation.duration,
+        "coulomb": np.array(fr.coulomb, float), "dist": float(fr.disturbance),
+        "measured": spec.controller.gravity_at_goal == "measured",
+    }
+    results = _map(_plan(spec, arm, rng), ctx, workers, say)
+    box = arm.box
+    unc = box.uncertain
+    for _round in range(2 if search else 0):  # adversarial search: perturb the worst runs
+        worst = sorted(results, key=lambda r: r.ratio, reverse=True)[:2]
+        trials = []
+        for r in worst:
+            for _ in range(max(search // 4, 1)):
+                th = r.spec.theta.copy()
+                span = box.hi[unc] - box.lo[unc]
+                th[unc] = np.clip(th[unc] + rng.normal(scale=0.25, size=len(unc)) * span, box.lo[unc], box.hi[unc])
+                y0 = r.spec.y0.copy()
+                if np.any(y0):
+                    y0 = y0 + rng.normal(scale=0.3 * spec.initial_error, size=len(y0))
+                    y0 = spec.initial_error * y0 / np.linalg.norm(y0) * (1 - 1e-9)
+                trials.append(RunSpec(f"search {len(results) + len(trials) + 1} (from {r.spec.label})", th, y0))
+        results += _map(trials, ctx, workers, say)
+    return Campaign(tuple(results), time.perf_counter() - t0)

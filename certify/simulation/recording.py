@@ -1,0 +1,71 @@
+"""simulation.rrd: the campaign as a rerun recording (file only: no viewer, no network).
+
+Per run, time series of ||E||, ||S||, ||y|| and V* with the certified bounds as lines, and the torques;
+the worst run's arm drawn moving; the certificate summary as a Markdown document. Written with
+``send_columns`` (one call per series). Open it with ``rerun simulation.rrd`` (the rerun-sdk CLI), using
+the rerun version recorded in certificate.json.
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+import rerun as rr
+
+from ..model.planar import PlanarArm
+from .campaign import Campaign
+
+__all__ = ["write_recording", "RERUN_VERSION"]
+
+RERUN_VERSION = rr.__version__
+
+
+STRIDE = 3  # every third integrator output sample: 500 points per 10 s run keep the file small
+
+
+def _series(rec: rr.RecordingStream, path: str, t: np.ndarray, values: np.ndarray) -> None:
+    rec.send_columns(
+        path,
+        indexes=[rr.TimeColumn("sim_time", duration=t[::STRIDE])],
+        columns=rr.Scalars.columns(scalars=values[::STRIDE]),
+    )
+
+
+def _arm_points(arm: PlanarArm, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Joint positions (T, n+1, 3) of the planar arm in its plane (z = 0)."""
+    L = theta[arm.box.length]
+    phi = np.cumsum(q, axis=1)
+    steps = np.stack([L * np.cos(phi), L * np.sin(phi)], axis=-1)
+    pts = np.concatenate([np.zeros((len(q), 1, 2)), np.cumsum(steps, axis=1)], axis=1)
+    return np.concatenate([pts, np.zeros(pts.shape[:2] + (1,))], axis=-1)
+
+
+def write_recording(path: str, campaign: Campaign, arm: PlanarArm, summary_md: str, ultimate_E: float | None) -> None:
+    """Write the recording to ``path`` (overwriting)."""
+    rid = hashlib.sha256(summary_md.encode()).hexdigest()[:16]
+    rec = rr.RecordingStream("certify", recording_id=f"certify-{rid}")
+    rec.save(path)
+    rec.log("summary", rr.TextDocument(summary_md, media_type=rr.MediaType.MARKDOWN), static=True)
+    for k, r in enumerate(campaign.runs):
+        base = f"runs/{k:03d}"
+        En = np.sqrt((r.E**2).sum(1))
+        Sn = np.sqrt((r.S**2).sum(1))
+        _series(rec, f"{base}/norm_E", r.t, En)
+        _series(rec, f"{base}/norm_S", r.t, Sn)
+        _series(rec, f"{base}/norm_y", r.t, r.y_norm)
+        _series(rec, f"{base}/V", r.t, r.V)
+        _series(rec, f"{base}/bound_envelope_y", r.t, np.full(len(r.t), r.envelope_y))
+        _series(rec, f"{base}/bound_level_V", r.t, np.full(len(r.t), r.level))
+        if ultimate_E is not None:
+            _series(rec, f"{base}/bound_ultimate_E", r.t, np.full(len(r.t), ultimate_E))
+        for j in range(r.torque.shape[1]):
+            _series(rec, f"{base}/torque/joint{j + 1}", r.t, r.torque[:, j])
+        rec.log(f"{base}/label", rr.TextDocument(r.spec.label), static=True)
+    w = campaign.worst
+    pts = _arm_points(arm, w.spec.theta, w.q)
+    stride = max(len(w.t) // 300, 1)
+    for k in range(0, len(w.t), stride):
+        rec.set_time("sim_time", duration=float(w.t[k]))
+        rec.log("worst_run/arm", rr.LineStrips3D([pts[k]]))
+    rec.flush(timeout_sec=10.0)
