@@ -224,7 +224,7 @@ def _simulation(out: Outcome) -> dict:
     return {
         "runs": len(c.runs),
         "confirmed": c.confirmed,
-        "plant": "Pinocchio ABA at the true parameters (independent of the tool's dynamics); LSODA, rtol 1e-8",
+        "plant": "Pinocchio ABA at the true parameters (independent of the tool's dynamics); BDF, rtol 1e-6",
         "worst_E_tail": _num(c.worst_E_tail),
         "worst_case": {
             "run": w.spec.label,

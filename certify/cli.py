@@ -55,6 +55,33 @@ def _parser(check: bool) -> argparse.ArgumentParser:
     return p
 
 
+def _progress(stream):
+    """Progress lines; on a terminal, repeated "stage: k/N" lines of one stage redraw in place as a bar."""
+    tty = stream.isatty()
+    state = {"open": False}
+
+    def say(msg: str) -> None:
+        import re
+
+        m = re.fullmatch(r"(.*?): (\d+)/(\d+) (.*)", msg) if tty else None
+        if m:
+            k, total = int(m.group(2)), int(m.group(3))
+            width = 30
+            bar = "#" * (width * k // max(total, 1))
+            stream.write(f"\r[certify] {m.group(1)}: [{bar:<{width}}] {k}/{total} {m.group(4)}")
+            state["open"] = k < total
+            if not state["open"]:
+                stream.write("\n")
+        else:
+            if state["open"]:
+                stream.write("\n")
+                state["open"] = False
+            stream.write(f"[certify] {msg}\n")
+        stream.flush()
+
+    return say
+
+
 def _write_atomic(path: Path, text: str) -> None:
     """Write to a temporary file beside ``path`` and rename, so a failed run leaves no half file."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -154,7 +181,7 @@ def _run(argv: list[str]) -> int:
         return _replay(argv[1:])
     check = bool(argv) and argv[0] == "check"
     args = _parser(check).parse_args(argv[1:] if check else argv)
-    say = (lambda _m: None) if args.quiet else (lambda m: print(f"[certify] {m}", file=sys.stderr, flush=True))
+    say = (lambda _m: None) if args.quiet else _progress(sys.stderr)
 
     # imported here so that `certify --help` answers at once
     from .bounds.rigorous import BBSettings

@@ -34,7 +34,8 @@ def control_torque(
     Edot = qd_d - qd
     S = Edot + alpha * E
     a = qdd_d + alpha * Edot
-    ff = np.einsum("...kj,...j->...k", arm.M(q, th), a)
-    ff = ff + np.einsum("...kj,...j->...k", arm.Vm(q, qd, th), qd_d + alpha * E)
-    ff = ff + arm.G(q, th) + arm.viscous(th) * qd + gravity_offset
+    M, Vm, G = arm.known_terms(q, qd, th)
+    ff = np.einsum("...kj,...j->...k", M, a)
+    ff = ff + np.einsum("...kj,...j->...k", Vm, qd_d + alpha * E)
+    ff = ff + G + arm.viscous(th) * qd + gravity_offset
     return ff + S @ np.asarray(Kv).T + E @ np.asarray(Kp).T

@@ -22,6 +22,7 @@ kg m^2; Vm ``(..., n, n)`` kg m^2/s; G, F ``(..., n)`` N m.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -70,25 +71,29 @@ class PlanarArm:
         inertia = np.concatenate([theta[..., b.inertia], np.zeros(theta.shape[:-1] + (1,))], axis=-1)
         return D, np.broadcast_to(mass, batch + (n + 1,)), np.broadcast_to(inertia, batch + (n + 1,))
 
-    def _mask(self) -> np.ndarray:
-        """``mask[i, k] = 1`` when joint k moves body i (body n, the payload, rides on link n)."""
+    @cached_property
+    def _mask_array(self) -> np.ndarray:
         n = self.n
         link_of = np.minimum(np.arange(n + 1), n - 1)
         return (link_of[:, None] >= np.arange(n)[None, :]).astype(float)
 
+    def _mask(self) -> np.ndarray:
+        """``mask[i, k] = 1`` when joint k moves body i (body n, the payload, rides on link n)."""
+        return self._mask_array
+
     # --- dynamics -------------------------------------------------------------------------------------
-    def M(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    def M(self, q: np.ndarray, theta: np.ndarray, _bodies=None) -> np.ndarray:
         """Inertia matrix (..., n, n), symmetric positive definite."""
-        D, m, inertia = self._bodies(q, theta)
+        D, m, inertia = _bodies if _bodies is not None else self._bodies(q, theta)
         mask = self._mask()
         Dm = D * mask[..., None]
         return np.einsum("...i,...ikx,...ilx->...kl", m, Dm, Dm) + np.einsum(
             "...i,ik,il->...kl", inertia, mask, mask
         )
 
-    def dM(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    def dM(self, q: np.ndarray, theta: np.ndarray, _bodies=None) -> np.ndarray:
         """``dM[..., j, k, l] = dM_kl / dq_j`` (..., n, n, n)."""
-        D, m, _ = self._bodies(q, theta)
+        D, m, _ = _bodies if _bodies is not None else self._bodies(q, theta)
         n = self.n
         mask = self._mask()
         top = np.maximum.outer(np.arange(n), np.arange(n))  # top[j, k] = max(j, k)
@@ -99,21 +104,21 @@ class PlanarArm:
         a = _cross(Dtop[..., :, :, :, None, :], D[..., :, None, None, :, :])  # (p-o_max(j,k)) x (p-o_l)
         return np.einsum("...ijkl,...ijkl->...jkl", w, a + np.swapaxes(a, -1, -2))
 
-    def christoffel(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    def christoffel(self, q: np.ndarray, theta: np.ndarray, _bodies=None) -> np.ndarray:
         """``c[..., i, j, k] = 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k)`` (MATH.md section 1)."""
-        d = self.dM(q, theta)
+        d = self.dM(q, theta, _bodies)
         return 0.5 * (
             np.einsum("...ikj->...ijk", d) + np.einsum("...jki->...ijk", d) - np.einsum("...kij->...ijk", d)
         )
 
-    def Vm(self, q: np.ndarray, v: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    def Vm(self, q: np.ndarray, v: np.ndarray, theta: np.ndarray, _bodies=None) -> np.ndarray:
         """Coriolis/centripetal matrix in Christoffel form, ``Vm_kj = sum_i c_ijk v_i`` (..., n, n)."""
-        c = self.christoffel(q, theta)
+        c = self.christoffel(q, theta, _bodies)
         return np.einsum("...ijk,...i->...kj", c, np.asarray(v, float))
 
-    def G(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    def G(self, q: np.ndarray, theta: np.ndarray, _bodies=None) -> np.ndarray:
         """Gravity torque (..., n)."""
-        D, m, _ = self._bodies(q, theta)
+        D, m, _ = _bodies if _bodies is not None else self._bodies(q, theta)
         g = np.asarray(theta, float)[..., self.box.gravity]
         return g[..., None] * np.einsum("...i,ik,...ik->...k", m, self._mask(), D[..., 0])
 
@@ -126,6 +131,11 @@ class PlanarArm:
         g = np.asarray(theta, float)[..., self.box.gravity]
         w = m[..., :, None, None] * mask[:, :, None] * mask[:, None, :]
         return -g[..., None, None] * np.einsum("...ikj,...ikj->...kj", w, D[..., top, 1])
+
+    def known_terms(self, q: np.ndarray, v: np.ndarray, theta: np.ndarray):
+        """``(M, Vm(q, v), G)`` from one evaluation of the geometry (the controller's hot path)."""
+        b = self._bodies(q, theta)
+        return self.M(q, theta, b), self.Vm(q, v, theta, b), self.G(q, theta, b)
 
     def viscous(self, theta: np.ndarray) -> np.ndarray:
         """Viscous coefficients Fd (..., n), N m s/rad."""

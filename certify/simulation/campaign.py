@@ -3,7 +3,8 @@
 Runs: every vertex of the uncertain parameters (a random subset when there are more than half the runs),
 then random interior points; initial errors alternate between y(0) = 0 and points of the sphere
 ``||y(0)|| = initial_error``; Coulomb friction and the disturbance push along S (they enter V*dot as
-``S' F``), smoothed by tanh so the integrator (LSODA, error-controlled, stiff-capable) sees a smooth field.
+``S' F``), smoothed by tanh so the integrator (BDF: error-controlled and implicit, since the loop is stiff
+when Kv / m1 is large) sees a smooth field.
 Then a seeded search perturbs the worst runs' parameters and initial errors to raise
 ``max_t ||y(t)|| / envelope``.
 
@@ -35,7 +36,7 @@ from .plant import TruePlant
 
 __all__ = ["RunSpec", "RunResult", "Campaign", "run_campaign", "simulate", "SLACK"]
 
-SLACK = 1e-3  # relative: integration error (rtol 1e-8) is far below it; a real violation is not
+SLACK = 1e-3  # relative: integration error (rtol 1e-6) is far below it; a real violation is not
 Progress = Callable[[str], None]
 
 
@@ -143,7 +144,7 @@ def simulate(
     offset = 0.0
     if gravity_measured and traj.goal is not None:  # the static torque at the goal is measured: G(goal) - G_k(goal)
         offset = plant.gravity(traj.goal) - arm.G(traj.goal, arm.theta_k)
-    eps = 1e-3
+    eps = 1e-2  # smoothing of sign(S): adversarial where |S| > 0.02, and not needlessly stiff
 
     def forces(t, x):
         q, qd = x[:n], x[n:]
@@ -164,8 +165,8 @@ def simulate(
     q0 = traj.q(0.0)[0] - E0
     qd0 = traj.qd(0.0)[0] - (S0 - a * E0)
     t_eval = np.linspace(0.0, duration, samples)
-    sol = solve_ivp(rhs, (0.0, duration), np.concatenate([q0, qd0]), method="LSODA", t_eval=t_eval,
-                    rtol=1e-8, atol=1e-10)
+    sol = solve_ivp(rhs, (0.0, duration), np.concatenate([q0, qd0]), method="BDF", t_eval=t_eval,
+                    rtol=1e-6, atol=1e-9)
     X = sol.y.T
     t = sol.t
     E = np.empty((len(t), n))
