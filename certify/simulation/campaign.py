@@ -1,6 +1,7 @@
 """Confirm a certificate by closed-loop simulation on the independent plant, adversarially (MATH.md 3, 4, 7).
 
-Runs: every vertex of the uncertain parameters (a random subset when there are more than half the runs),
+Runs: every vertex of the uncertain parameters (a strength-2 covering design when there are more than half
+the runs: every pair of parameters meets at all four combinations of their ends),
 then random interior points; initial errors alternate between y(0) = 0 and points of the sphere
 ``||y(0)|| = initial_error``; Coulomb friction and the disturbance push along S (they enter V*dot as
 ``S' F``), smoothed by tanh so the integrator (BDF: error-controlled and implicit, since the loop is stiff
@@ -208,15 +209,36 @@ def simulate(
 # ---- the campaign -------------------------------------------------------------------------------------------------
 
 
+def covering_design(k: int, rows: int, rng: np.random.Generator) -> list[tuple[int, ...]]:
+    """Corners of {0,1}^k, at most ``rows``, chosen greedily so that every pair of parameters meets in all
+    four combinations of their ends (a strength-2 covering array; about 2 log2 k + 2 rows suffice), then
+    filled with random corners."""
+    if k == 0:
+        return [()]
+    uncovered = {(i, j, a, b) for i in range(k) for j in range(i + 1, k) for a in (0, 1) for b in (0, 1)}
+    chosen: list[tuple[int, ...]] = [tuple([0] * k), tuple([1] * k)]
+    for c in chosen:
+        uncovered -= {(i, j, c[i], c[j]) for i in range(k) for j in range(i + 1, k)}
+    while uncovered and len(chosen) < rows:
+        cands = rng.integers(0, 2, size=(200, k))
+        gains = [sum((i, j, c[i], c[j]) in uncovered for i in range(k) for j in range(i + 1, k)) for c in cands]
+        best = tuple(int(x) for x in cands[int(np.argmax(gains))])
+        chosen.append(best)
+        uncovered -= {(i, j, best[i], best[j]) for i in range(k) for j in range(i + 1, k)}
+    while len(chosen) < rows:
+        chosen.append(tuple(int(x) for x in rng.integers(0, 2, size=k)))
+    return chosen[:rows]
+
+
 def _plan(spec: Spec, arm: PlanarArm, rng: np.random.Generator) -> list[RunSpec]:
     box = arm.box
     unc = box.uncertain
     n = arm.n
     total = max(spec.simulation.runs, 2)
-    corners = list(itertools.product([0, 1], repeat=len(unc)))
-    if len(corners) > total // 2:
-        pick = rng.choice(len(corners), size=total // 2, replace=False)
-        corners = [corners[i] for i in pick]
+    if 2 ** len(unc) <= total // 2:
+        corners = list(itertools.product([0, 1], repeat=len(unc)))
+    else:
+        corners = covering_design(len(unc), total // 2, rng)
     thetas = []
     for c in corners:
         th = box.nominal.copy()

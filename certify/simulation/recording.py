@@ -1,6 +1,7 @@
 """simulation.rrd: the campaign as a rerun recording (file only: no viewer, no network).
 
-Per run, time series of ||E||, ||S||, ||y|| and V* with the certified bounds as lines, and the torques;
+Per run, time series of E, S (per joint), ||E||, ||S||, ||y|| and V* with the certified bounds as lines, and
+the torques;
 the worst run's arm drawn moving; the certificate summary as a Markdown document. Written with
 ``send_columns`` (one call per series). Open it with ``rerun simulation.rrd`` (the rerun-sdk CLI), using
 the rerun version recorded in certificate.json.
@@ -60,6 +61,8 @@ def write_recording(path: str, campaign: Campaign, arm: PlanarArm, summary_md: s
         if ultimate_E is not None:
             _series(rec, f"{base}/bound_ultimate_E", r.t, np.full(len(r.t), ultimate_E))
         for j in range(r.torque.shape[1]):
+            _series(rec, f"{base}/E/joint{j + 1}", r.t, r.E[:, j])
+            _series(rec, f"{base}/S/joint{j + 1}", r.t, r.S[:, j])
             _series(rec, f"{base}/torque/joint{j + 1}", r.t, r.torque[:, j])
         rec.log(f"{base}/label", rr.TextDocument(r.spec.label), static=True)
     w = campaign.worst

@@ -105,3 +105,13 @@ def test_counterexample_replays(tmp_path):
     p.write_text(json.dumps(cx))
     r = subprocess.run([sys.executable, "-m", "certify", "replay", str(p)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 1 and "ultimate bound" in r.stdout, r.stdout + r.stderr
+
+
+def test_covering_design_meets_every_pair_of_ends():
+    from certify.simulation.campaign import covering_design
+
+    rows = covering_design(9, 32, np.random.default_rng(0))
+    assert len(rows) == 32 and len(set(rows)) > 10
+    for i in range(9):
+        for j in range(i + 1, 9):
+            assert {(r[i], r[j]) for r in rows} == {(0, 0), (0, 1), (1, 0), (1, 1)}
