@@ -6,8 +6,8 @@ then random interior points; initial errors alternate between y(0) = 0 and point
 ``||y(0)|| = initial_error``; Coulomb friction and the disturbance push along S (they enter V*dot as
 ``S' F``), smoothed by tanh so the integrator (BDF: error-controlled and implicit, since the loop is stiff
 when Kv / m1 is large) sees a smooth field.
-Then a seeded search perturbs the worst runs' parameters and initial errors to raise
-``max_t ||y(t)|| / envelope``.
+Then a seeded search perturbs the parameters and initial errors of the run closest to its envelope and of
+the run with the largest tracking error, keeping what raises ``max_t ||y(t)|| / envelope`` or ``||E||``.
 
 Checks, each a soundness failure when violated beyond integration slack:
 - the invariant level: ``V*(t) <= max(V*(0), lambda_U r1^2)`` for all t;
@@ -312,7 +312,10 @@ def run_campaign(
     box = arm.box
     unc = box.uncertain
     for _round in range(2 if search else 0):  # adversarial search: perturb the worst runs
-        worst = sorted(results, key=lambda r: r.ratio, reverse=True)[:2]
+        # the run closest to its envelope and the one with the largest tracking error
+        by_ratio = max(results, key=lambda r: r.ratio)
+        by_error = max(results, key=lambda r: float(np.sqrt((r.E**2).sum(1)).max()))
+        worst = [by_ratio] if by_error is by_ratio else [by_ratio, by_error]
         trials = []
         for r in worst:
             for _ in range(max(search // 4, 1)):
