@@ -187,7 +187,7 @@ def _run(argv: list[str]) -> int:
     from .bounds.rigorous import BBSettings
     from .certificate import certificate, dumps
     from .pipeline import run
-    from .report import render_markdown
+    from .report import html_data, render_html, render_markdown
     from .spec import load_spec
 
     t0 = time.perf_counter()
@@ -207,7 +207,8 @@ def _run(argv: list[str]) -> int:
         report = render_markdown(cert)
         _write_atomic(out_dir / "certificate.json", dumps(cert))
         _write_atomic(out_dir / "report.md", report)
-        written = ["certificate.json", "report.md"]
+        _write_atomic(out_dir / "report.html", render_html(html_data(cert, outcome)))
+        written = ["certificate.json", "report.md", "report.html"]
         if outcome.campaign is not None:
             from .simulation.recording import write_recording
 

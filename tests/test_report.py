@@ -35,3 +35,28 @@ def test_user_text_cannot_break_the_report():
     cert["description"] = "a | b || c"
     md = render_markdown(cert)
     assert "a | b || c" in md  # prose outside tables is left as written
+
+
+def _html(problem, **change):
+    from certify.report import html_data, render_html
+
+    out = fast_outcome(problem)
+    cert = certificate(out)
+    cert.update(change)
+    return render_html(html_data(cert, out))
+
+
+def test_html_is_self_contained_and_says_the_verdict_first(problem):
+    html = _html(problem)
+    assert html.startswith("<!DOCTYPE html>")
+    assert "<script" not in html and "http://" not in html.replace('xmlns="http://www.w3.org/2000/svg"', "")
+    assert "https://" not in html and "src=" not in html
+    head, body = html.split("<body>", 1)
+    assert body.index('id="verdict"') < body.index("<h2>")  # the verdict comes before any section
+    assert html.count("<svg") >= 3  # the arm, the Lemma's quadratic, the alpha search
+
+
+def test_html_escapes_every_user_string():
+    html = _html("planar2-payload", description='<script>alert("x")</script> & <b>', name="a<b>")
+    assert "<script>alert" not in html and "&lt;script&gt;alert" in html
+    assert "certify: a&lt;b&gt;" in html
