@@ -75,8 +75,8 @@ def _design_summary(d: Design | None) -> dict | None:
     }
 
 
-def certificate(out: Outcome) -> dict:
-    """The certificate of one run as a JSON-ready dict."""
+def certificate(out: Outcome, command: str = "") -> dict:
+    """The certificate of one run as a JSON-ready dict; ``command`` is the command line that made it."""
     spec, c, d = out.spec, out.constants, out.design
     constants: dict[str, Any] = {name: _bound(b) for name, b in c.named().items()}
     if d is not None:
@@ -150,6 +150,7 @@ def certificate(out: Outcome) -> dict:
     if t2 is not None:
         theorem2 = {
             "applicable": t2.applicable,
+            "conditions": _conditions(t2),
             "reasons": list(t2.reasons),
             "holds": t2.holds,
             "xi1": _num(t2.xi1),
@@ -177,6 +178,7 @@ def certificate(out: Outcome) -> dict:
         "tool_version": __version__,
         "versions": _versions(),
         "mode": "fast" if out.fast else "full",
+        "command": command,
         "verdict": out.verdict,
         "reason": out.reason,
         "initial_error": spec.initial_error,
@@ -203,6 +205,28 @@ def certificate(out: Outcome) -> dict:
         "simulation": _simulation(out),
         "timings_s": {k: round(v, 3) for k, v in out.timings.items()},
     }
+
+
+CONDITIONS = [
+    ("rest", "the desired trajectory comes to rest (eq. 21)", "does not come to rest"),
+    ("gravity", "the static torque at the goal is known (eq. 22)", "gravity at the goal"),
+    ("coulomb", "no Coulomb friction (F = 0)", "Coulomb"),
+    ("disturbance", "no disturbance torque (F = 0)", "disturbance"),
+    ("viscous", "viscous friction known exactly (F compensated)", "viscous"),
+]
+
+
+def _conditions(t2) -> list[dict]:
+    """Each applicability condition of Theorem 2, met or not, with the reason when not."""
+    out = []
+    no_goal = any("does not come to rest" in r for r in t2.reasons)
+    for key, text, marker in CONDITIONS:
+        why = [r for r in t2.reasons if marker in r] if not t2.applicable else []
+        if key == "gravity" and no_goal:  # (22) is a condition at the goal: there is none
+            out.append({"condition": key, "text": text, "met": None, "why": "not evaluated: there is no goal"})
+            continue
+        out.append({"condition": key, "text": text, "met": not why, "why": why[0] if why else None})
+    return out
 
 
 def _rerun_version() -> str:

@@ -51,6 +51,8 @@ def _parser(check: bool) -> argparse.ArgumentParser:
                    help="seconds of branch and bound per constant at most (default 45); the bound is valid "
                         "either way, the report shows the gap reached")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--summary", action="store_true",
+                   help="print a short Markdown summary (for a CI log or a pull-request comment) instead of the usual lines")
     p.add_argument("--version", action="version", version=f"certify {__version__}")
     return p
 
@@ -187,7 +189,7 @@ def _run(argv: list[str]) -> int:
     from .bounds.rigorous import BBSettings
     from .certificate import certificate, dumps
     from .pipeline import run
-    from .report import html_data, render_html, render_markdown
+    from .report import html_data, render_html, render_markdown, render_summary
     from .spec import load_spec
 
     t0 = time.perf_counter()
@@ -198,7 +200,9 @@ def _run(argv: list[str]) -> int:
                         "expected 0 < tol < 1 and budget > 0 seconds", args.tol if not (0 < args.tol < 1) else args.budget)
     settings = BBSettings(tol=args.tol, max_seconds=args.budget)
     outcome = run(spec, fast=args.fast, progress=say, settings=settings)
-    cert = certificate(outcome)
+    import shlex
+
+    cert = certificate(outcome, command=" ".join(shlex.quote(a) for a in ["certify", *argv]))
     out_dir = Path(args.out) if args.out else (None if check else Path("reports") / spec.name)
     if outcome.campaign is not None and outcome.campaign.violations:
         print("certify: SOUNDNESS FAILURE: a simulation broke the certificate; this is a bug in certify. "
@@ -222,8 +226,11 @@ def _run(argv: list[str]) -> int:
                 print(f"certify: counterexample saved; replay it with: certify replay {out_dir / 'counterexample.json'}",
                       file=sys.stderr)
         say(f"wrote {', '.join(str(out_dir / w) for w in written)}")
-    for line in _summary(cert):
-        print(line)
+    if args.summary:
+        print(render_summary(cert), end="")
+    else:
+        for line in _summary(cert):
+            print(line)
     say(f"done in {time.perf_counter() - t0:.1f} s")
     return outcome.exit_code
 

@@ -60,3 +60,15 @@ def test_html_escapes_every_user_string():
     html = _html("planar2-payload", description='<script>alert("x")</script> & <b>', name="a<b>")
     assert "<script>alert" not in html and "&lt;script&gt;alert" in html
     assert "certify: a&lt;b&gt;" in html
+
+
+def test_summary_and_theorem2_conditions():
+    from certify.report import render_summary
+
+    cert = certificate(fast_outcome("planar3-coulomb"))
+    conds = {c["condition"]: c for c in cert["theorem2"]["conditions"]}
+    assert conds["coulomb"]["met"] is False and conds["rest"]["met"] is False and conds["gravity"]["met"] is None
+    assert conds["viscous"]["met"] is True
+    s = render_summary(cert)
+    assert s.startswith("**certify planar3-coulomb: ESTIMATED") and "requirement tracking_error" in s
+    assert len(s.splitlines()) < 15

@@ -12,7 +12,7 @@ from typing import Any
 import jinja2
 import numpy as np
 
-from .markdown import CONSTANT_ROWS, VERDICT_WORDS, _gap
+from .markdown import CONSTANT_ROWS, VERDICT_WORDS, _gain_sentence, _gap
 from .svg import Series, arm_picture, line_plot
 
 __all__ = ["html_data", "render_html"]
@@ -113,6 +113,7 @@ def html_data(cert: dict, outcome) -> dict[str, Any]:
         "quadratic_svg": _quadratic_plot(t1) if t1 else None,
         "alpha_svg": _alpha_plot(cert["synthesis"]["alpha_search"]) if cert.get("synthesis") else None,
         "simulation_svgs": _simulation_plots(outcome, t1) if t1 else [],
+        "gain_sentence": _gain_sentence(t1, cert["baseline"]),
     }
 
 

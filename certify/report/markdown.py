@@ -6,7 +6,7 @@ the theorems with numbers, the synthesis and the baseline of [6].
 
 from __future__ import annotations
 
-__all__ = ["render_markdown"]
+__all__ = ["render_markdown", "render_summary"]
 
 
 def _f(x, digits: int = 4) -> str:
@@ -58,6 +58,24 @@ def _gap(c: dict, lower: bool = False) -> str:
     if b is None or s is None or s == 0:
         return "—"
     return f"{(1 - b / s if lower else b / s - 1) * 100:.2g} %"
+
+
+def render_summary(cert: dict) -> str:
+    """The short form for a CI log or a pull-request comment: verdict, requirements, the key numbers."""
+    t1, t2, b = cert.get("theorem1") or {}, cert.get("theorem2") or {}, cert["baseline"]
+    L = [f"**certify {cert['name']}: {VERDICT_WORDS.get(cert['verdict'], cert['verdict'])}** — {cert['reason']}", ""]
+    L.append(_row("quantity", "value"))
+    L.append("|---|---|")
+    L.append(_row("ultimate bound on ||E|| (rad)", _f(t1.get("ultimate_bound_E"))))
+    L.append(_row("margin xi1", _f(t1.get("xi1"))))
+    L.append(_row("Theorem 2", "holds" if t2.get("holds") else ("not applicable" if not t2.get("applicable") else "fails")))
+    L.append(_row("baseline [6] xi1", _f(b.get("xi1"))))
+    sim = cert["simulation"]
+    L.append(_row("simulation", f"{sim['runs']} runs, confirmed: {_f(sim['confirmed'])}" if sim["runs"] else "not run"))
+    for r in cert["requirements"]:
+        L.append(_row(f"requirement {r['name']}", f"{_f(r['achieved'])} (required {_f(r['required'])}): "
+                      + ("met" if r["met"] else "NOT met")))
+    return "\n".join(L) + "\n"
 
 
 def render_markdown(cert: dict) -> str:
@@ -142,10 +160,11 @@ def render_markdown(cert: dict) -> str:
 
     if t2 is not None:
         L.append("\n## Theorem 2 (asymptotic stability)")
+        L.append("\n| condition | met | why not |\n|---|---|---|")
+        for c in t2.get("conditions", []):
+            L.append(_row(c["text"], _f(c["met"]), c["why"] or ""))
         if not t2["applicable"]:
-            L.append("\nNot applicable:")
-            for reason in t2["reasons"]:
-                L.append(f"- {reason}")
+            L.append("\nNot applicable.")
         else:
             L.append(
                 f"\nApplicable (the trajectory comes to rest, the gravity at the goal is known, F = 0).\n\n"
@@ -205,6 +224,7 @@ def render_markdown(cert: dict) -> str:
         )
     L.append(
         f"\n## Reproducibility\n\n- spec: `{cert['spec_file']}` (sha256 `{cert['spec_sha256'][:16]}…`)\n"
+        f"- command: `{cert.get('command') or '—'}`\n"
         f"- certify {cert['tool_version']}; mode: {cert['mode']}\n- "
         + ", ".join(f"{k} {v}" for k, v in cert["versions"].items())
     )
