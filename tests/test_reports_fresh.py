@@ -1,0 +1,50 @@
+"""The committed reports in reports/ are fresh: regenerate them with `python -m certify.report.regenerate`.
+
+The quick checks (every run): each shipped problem has its reports; they were made from the spec as it is
+now (sha256); report.md is what the current renderer makes of the committed certificate.json. The full
+check (marked slow: it reruns every problem, about 2 minutes) regenerates into a temporary folder and
+compares, with timings and versions scrubbed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+
+import pytest
+
+from certify.report import render_markdown
+from certify.report.regenerate import ROOT, scrub
+from tests.conftest import PROBLEMS
+
+HOW = "stale: run `python -m certify.report.regenerate` and commit reports/"
+
+
+@pytest.mark.parametrize("spec", PROBLEMS, ids=lambda p: p.stem)
+def test_committed_reports_match_the_spec_and_the_renderer(spec):
+    d = ROOT / "reports" / spec.stem
+    for f in ("certificate.json", "report.md", "report.html"):
+        assert (d / f).exists(), f"{d / f} missing; {HOW}"
+    cert = json.loads((d / "certificate.json").read_text())
+    assert cert["spec_sha256"] == hashlib.sha256(spec.read_bytes()).hexdigest(), f"{spec.name} changed; {HOW}"
+    assert scrub(render_markdown(cert)) == scrub((d / "report.md").read_text()), f"report.md: {HOW}"
+    assert f'class="verdict {cert["verdict"]}"' in (d / "report.html").read_text(), f"report.html: {HOW}"
+
+
+@pytest.mark.slow
+def test_regenerated_reports_equal_the_committed_ones(tmp_path):
+    from certify.report import regenerate
+
+    shutil.copytree(ROOT / "problems", tmp_path / "problems")
+    old_root = regenerate.ROOT
+    regenerate.ROOT = tmp_path
+    try:
+        assert regenerate.main() == 0
+    finally:
+        regenerate.ROOT = old_root
+    for spec in PROBLEMS:
+        for f in ("certificate.json", "report.md"):
+            fresh = scrub((tmp_path / "reports" / spec.stem / f).read_text()).replace(str(tmp_path), "<root>")
+            committed = scrub((ROOT / "reports" / spec.stem / f).read_text())
+            assert fresh == committed, f"reports/{spec.stem}/{f}: {HOW}"
