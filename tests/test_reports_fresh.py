@@ -3,7 +3,7 @@
 The quick checks (every run): each shipped problem has its reports; they were made from the spec as it is
 now (sha256); report.md is what the current renderer makes of the committed certificate.json. The full
 check (marked slow: it reruns every problem, about 2 minutes) regenerates into a temporary folder and
-compares, with timings and versions scrubbed.
+compares all three files, with timings and versions scrubbed: the snapshot test of both report formats.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def test_regenerated_reports_equal_the_committed_ones(tmp_path):
     finally:
         regenerate.ROOT = old_root
     for spec in PROBLEMS:
-        for f in ("certificate.json", "report.md"):
+        for f in ("certificate.json", "report.md", "report.html"):
             fresh = scrub((tmp_path / "reports" / spec.stem / f).read_text()).replace(str(tmp_path), "<root>")
             committed = scrub((ROOT / "reports" / spec.stem / f).read_text())
             assert fresh == committed, f"reports/{spec.stem}/{f}: {HOW}"
