@@ -496,10 +496,10 @@ def rigorous_constants(
             idx = np.nonzero(top)  # (box, vertex, corner) triples
             if len(idx[0]):
                 qlo, qhi = lo[:, :nq], hi[:, :nq]
-                bq = tvn.trig.basis(qlo, qhi, rest)
+                bq = tvn.basis(qlo, qhi, rest)
                 bflat = [ival.Interval(b.inf[idx[0]], b.sup[idx[0]]) for b in bq]
                 qc = (qlo + qhi) / 2
-                b0 = tvn.trig.basis(qc, qc, rest)
+                b0 = tvn.basis(qc, qc, rest)
                 b0flat = [ival.Interval(b.inf[idx[0]], b.sup[idx[0]]) for b in b0]
                 half = (point(qhi) - point(qc)).sup
                 half = np.maximum(half, (point(qc) - point(qlo)).sup)[idx[0]]
@@ -718,25 +718,9 @@ class TrigBasisM:
     """
 
     def __init__(self, ia: IntervalArm):
-        n = ia.n
-        self.n = n
-        self.pairs = [(a, b) for a in range(n) for b in range(a)]
-        nb = 1 + 2 * len(self.pairs)
+        n = self.n = ia.n
+        C, S, LF, self.pairs, nb = _linear_form_tables(n)
         self.nb = nb
-
-        def unit(k: int) -> ival.Interval:
-            e = np.zeros(nb)
-            e[k] = 1.0
-            return ival.Interval(e, e.copy())
-
-        LF = Backend(cos=None, sin=None, const=lambda x: ival.Interval(np.eye(1, nb, 0)[0] * x, np.eye(1, nb, 0)[0] * x))
-        one, zero = LF.const(1.0), LF.const(0.0)
-        C = [[one] * n for _ in range(n)]
-        S = [[zero] * n for _ in range(n)]
-        for idx, (a, b) in enumerate(self.pairs):
-            C[a][b] = C[b][a] = unit(1 + idx)
-            S[a][b] = unit(1 + len(self.pairs) + idx)
-            S[b][a] = zero - S[a][b]
         Y = M_coefficients(C, S, list(ia.pv.lengths), LF)  # Y[i][p][k][l]: Interval (nb,)
         lo = np.array([[[[Y[i][p][k][l].inf for l in range(n)] for k in range(n)] for p in range(4)] for i in range(n)])
         hi = np.array([[[[Y[i][p][k][l].sup for l in range(n)] for k in range(n)] for p in range(4)] for i in range(n)])
@@ -750,17 +734,7 @@ class TrigBasisM:
         self.K = acc  # (V, k, l, nb)
 
     def basis(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
-        q = _q_list(qlo, qhi, dims, self.n)
-        N = len(qlo)
-        out = [ival.Interval(np.ones(N), np.ones(N))]
-        cs, ss = [], []
-        for a, b in self.pairs:
-            ang = q[b + 1]
-            for c in range(b + 2, a + 1):
-                ang = ang + q[c]
-            cs.append(ival.cos(ang))
-            ss.append(ival.sin(ang))
-        return out + cs + ss
+        return _trig_basis(self.pairs, self.n, qlo, qhi, dims)
 
     def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> np.ndarray:
         """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V)."""
@@ -800,20 +774,24 @@ class TrigBasisM:
             ok = cholesky_ok(X, n, cand.shape)
             best = np.where(ok & (cand > best), cand, best)
         # the transform: lambda_min(M) >= lambda_min(T) / sigma_max(W)^2 for lambda_min(T) > 0 (Ostrowski)
-        G = [[None] * n for _ in range(n)]
-        dev = point(np.zeros(W.shape[:-2]))
-        for i in range(n):
-            for j in range(n):
-                g = None
-                for k in range(n):
-                    t = Wp[..., k, i] * Wp[..., k, j]
-                    g = t if g is None else g + t
-                g = g - (1.0 if i == j else 0.0)
-                dev = dev + ival.sqr(g)
-        smax2 = (1.0 + ival.sqrt(dev)).sup
+        smax2 = ival.sqr(_sigma_max(W)).sup
         tight = np.where(best > 0, (point(np.maximum(best, 0.0)) / point(smax2)).inf, -np.inf)
         return tight
 
+
+
+def _trig_basis(pairs, n: int, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
+    """Enclosures of the basis ``(1, cos(phi_a - phi_b), sin(phi_a - phi_b))`` over each joint box."""
+    q = _q_list(qlo, qhi, dims, n)
+    N = len(qlo)
+    cs, ss = [], []
+    for a, b in pairs:
+        ang = q[b + 1]
+        for c in range(b + 2, a + 1):
+            ang = ang + q[c]
+        cs.append(ival.cos(ang))
+        ss.append(ival.sin(ang))
+    return [ival.Interval(np.ones(N), np.ones(N))] + cs + ss
 
 
 def _linear_form_tables(n: int):
@@ -850,10 +828,8 @@ class TrigBasisVmNorm:
 
     def __init__(self, ia: IntervalArm, weights: ival.Interval):
         n = self.n = ia.n
-        C, S, LF, pairs, nb = _linear_form_tables(n)
+        C, S, LF, self.pairs, nb = _linear_form_tables(n)
         self.nb = nb
-        self.trig = TrigBasisM.__new__(TrigBasisM)
-        self.trig.n, self.trig.pairs = n, pairs
         dY = dM_coefficients(C, S, list(ia.pv.lengths), LF)  # dY[i][p][j][k][l]: (nb,)
         lo = np.array([[[[[dY[i][p][j][k][l].inf for l in range(n)] for k in range(n)] for j in range(n)]
                          for p in range(4)] for i in range(n)])
@@ -870,7 +846,7 @@ class TrigBasisVmNorm:
     def derivative_maps(self, dims: list[int]) -> list[np.ndarray]:
         """``D_j`` (nb x nb, entries 0/+-1) with ``d b / d q_j = D_j b``: d C_ab = -S_ab, d S_ab = C_ab when
         ``b < j <= a`` (a > b), else 0."""
-        pairs = self.trig.pairs
+        pairs = self.pairs
         P = len(pairs)
         out = []
         for j in dims:
@@ -881,6 +857,9 @@ class TrigBasisVmNorm:
                     D[1 + P + idx, 1 + idx] = 1.0  # d S = C
             out.append(D)
         return out
+
+    def basis(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
+        return _trig_basis(self.pairs, self.n, qlo, qhi, dims)
 
     def norm_upper(
         self,

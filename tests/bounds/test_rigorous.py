@@ -210,9 +210,9 @@ def test_tight_coriolis_norm_encloses_the_matrices_it_bounds():
     qhi = qlo + rng.uniform(0.001, 0.3, (M, 2))
     v = rng.integers(0, ia.dpi.shape[0], M)
     x = rng.normal(size=(M, 3))
-    bq = tvn.trig.basis(qlo, qhi, [1, 2])
+    bq = tvn.basis(qlo, qhi, [1, 2])
     qc = (qlo + qhi) / 2
-    b0 = tvn.trig.basis(qc, qc, [1, 2])
+    b0 = tvn.basis(qc, qc, [1, 2])
     half = (qhi - qlo) / 2 * (1 + 1e-12)
     ub = tvn.norm_upper(v, x, bq, (b0, half, tvn.derivative_maps([1, 2])))
     # the vertex's parameters in theta-space are not unique (pi-hull); compare in pi-space via the regressor:
