@@ -1,4 +1,4 @@
-"""The committed reports in reports/ are fresh: regenerate them with `python -m certify.report.regenerate`.
+"""The committed reports in reports/ are fresh: regenerate them with `python -m certify.regenerate`.
 
 The quick checks (every run): each shipped problem has its reports; they were made from the spec as it is
 now (sha256); report.md is what the current renderer makes of the committed certificate.json. The full
@@ -15,10 +15,10 @@ import shutil
 import pytest
 
 from certify.report import render_markdown
-from certify.report.regenerate import ROOT, scrub
+from certify.regenerate import ROOT, scrub
 from tests.conftest import PROBLEMS
 
-HOW = "stale: run `python -m certify.report.regenerate` and commit reports/"
+HOW = "stale: run `python -m certify.regenerate` and commit reports/"
 
 
 @pytest.mark.parametrize("spec", PROBLEMS, ids=lambda p: p.stem)
@@ -34,7 +34,7 @@ def test_committed_reports_match_the_spec_and_the_renderer(spec):
 
 @pytest.mark.slow
 def test_regenerated_reports_equal_the_committed_ones(tmp_path):
-    from certify.report import regenerate
+    from certify import regenerate
 
     shutil.copytree(ROOT / "problems", tmp_path / "problems")
     old_root = regenerate.ROOT

@@ -1,4 +1,4 @@
-"""Regenerate the committed reports of every shipped problem: ``python -m certify.report.regenerate``.
+"""Regenerate the committed reports of every shipped problem: ``python -m certify.regenerate``.
 
 Runs ``certify problems/NAME.yaml --out reports/NAME`` for each problem (the full path: rigorous constants,
 synthesis, theorems, simulation). `scrub` removes what legitimately changes from run to run (timings,
@@ -13,7 +13,7 @@ from pathlib import Path
 
 __all__ = ["ROOT", "scrub", "main"]
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 
 def scrub(text: str) -> str:
     """Text of a report with timings, versions and absolute paths replaced by placeholders."""
@@ -38,7 +38,7 @@ def scrub(text: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     import os
 
-    from ..cli import main as certify
+    from .cli import main as certify
 
     names = argv if argv else [p.stem for p in sorted((ROOT / "problems").glob("*.yaml"))]
     worst = 0
