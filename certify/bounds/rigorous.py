@@ -324,7 +324,7 @@ def _face_corners(plo: np.ndarray, phi: np.ndarray, face: np.ndarray, n: int):
     """Corner directions x_j (N, 2^(n-1), n) of face patches and the scale s >= 1/min ||x|| (N,)."""
     N = len(plo)
     m = n - 1
-    corners = np.array(list(itertools.product([0, 1], repeat=m)), float).reshape(-1, m)
+    corners = np.array(list(itertools.product([0, 1], repeat=m)), float).reshape(2**m, m)  # 1 x 0 when n = 1
     X = np.zeros((N, len(corners), n))
     coords = plo[:, None, :] + corners[None] * (phi - plo)[:, None, :]
     for r in range(N):
