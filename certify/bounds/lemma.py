@@ -176,7 +176,10 @@ def ultimate(lem: Lemma, radius: float, m1: float, initial_error: float) -> Ulti
     if not lem.xi1 > 0:
         return _with(none, f"xi1 = {lem.xi1:.6g} <= 0: the gains do not dominate the uncertainty")
     if not (lem.lambda_L > 0 and lem.kp_min > 0):
-        return _with(none, "V* is not proven positive definite (lambda_L or lambda_min(Kp) not > 0)")
+        if not m1 > 0:
+            return _with(none, f"the lower bound on m1 = inf lambda_min(M) is {m1:.3g} <= 0, so V* is not proven "
+                               "positive definite: its branch and bound stopped short (try a larger --budget)")
+        return _with(none, "V* is not proven positive definite (lambda_min(Kp) not > 0)")
     xi0, xi1, xi2 = _iv(lem.xi0), _iv(lem.xi1), _iv(lem.xi2)
     if lem.xi2 == 0.0:
         r1 = xi0 / xi1
