@@ -16,6 +16,8 @@ How each bound is proven (every step outward-rounded, `ival`):
   ``||Vm_u(q, v)||`` is convex and 1-homogeneous in v, it is at most ``s max_corners ||Vm_u(q, x_j)||``;
   ``||Vm_u(q, v) v||`` is convex in each argument of ``(x, y) -> ||Vm_u(q, x) y||`` so at most
   ``s^2 max_{j,k} ||Vm_u(q, x_j) x_k||``. Patches are split like joint boxes.
+  Since ``||Vm_u(q, v) v|| <= ||Vm_u(q, v)||``, c_u's bound bounds c'_u too; c'_u is searched only when
+  that one misses its tolerance.
 * Matrices. `certify.bounds.verified`: Weyl's inequality around a verified midpoint spectrum.
 """
 
@@ -33,6 +35,7 @@ import numpy as np
 from ..model.planar import PlanarArm
 from ..model.trajectory import DesiredTrajectory
 from ..spec.types import PointToPoint, Sinusoid, Spec, TrajectoryBounds
+from ..errors import InternalError
 from .branch_and_bound import BBResult, maximize_bound
 from .constants import Bound, Constants
 from .operating_set import OperatingSet
@@ -55,8 +58,8 @@ IV = Backend(ival.cos, ival.sin, lambda x: ival.Interval(float(x), float(x)))
 
 @dataclass(frozen=True)
 class BBSettings:
-    """Tolerance (relative gap bound/sampled - 1), budget per constant, and worker processes for the
-    independent searches (the machine this is built for has 2 cores)."""
+    """Tolerance (relative gap bound/sampled - 1), budget per constant, and the worker processes that
+    evaluate each search's batches (the machine this is built for has 2 cores)."""
 
     tol: float = 0.01
     max_boxes: int = 1_000_000
@@ -78,35 +81,60 @@ class _Job:
     sign: float
     settings: BBSettings
 
-    def __call__(self) -> BBResult:
+    def __call__(self, cap: float = np.inf) -> BBResult:
+        """The search; ``cap`` is an upper bound already proven by other means (c'_u <= c_u), kept if
+        smaller. Batches are evaluated in ``settings.workers`` forked processes."""
         st = self.settings
-        return maximize_bound(
-            lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t),
-            self.lo, self.hi, self.tags, self.sign * self.sampled.sampled,
-            tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
-        )
+        with _ForkedEvaluate(lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t), st.workers) as f:
+            res = maximize_bound(
+                f, self.lo, self.hi, self.tags, self.sign * self.sampled.sampled,
+                tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
+            )
+        if cap >= res.bound:
+            return res
+        s = self.sign * self.sampled.sampled
+        if cap < s:
+            raise InternalError(f"soundness check failed: {self.name}'s cap {cap!r} below the sampled value {s!r}")
+        return replace(res, bound=cap, converged=res.converged or cap <= s + st.tol * abs(s) + 1e-12)
 
 
-_JOBS: list[_Job] = []  # read by forked workers (closures cannot be pickled, but fork inherits them)
+_EVALUATE: list[Callable] = []  # read by forked workers (closures cannot be pickled, but fork inherits them)
 
 
-def _run_job(i: int) -> BBResult:
-    return _JOBS[i]()
+def _evaluate_chunk(lo: np.ndarray, hi: np.ndarray, tags: np.ndarray) -> np.ndarray:
+    return np.asarray(_EVALUATE[-1](lo, hi, tags), float)
 
 
-def _run_jobs(jobs: list[_Job], workers: int) -> list[BBResult]:
-    """Run independent searches in forked processes (Linux); sequentially where fork is unavailable."""
-    import multiprocessing as mp
+class _ForkedEvaluate:
+    """``evaluate`` over row chunks in forked worker processes (Linux), so that one branch-and-bound search
+    uses every core with the work split evenly; in-process for small batches, one worker, or no fork."""
 
-    if workers <= 1 or len(jobs) == 1 or "fork" not in mp.get_all_start_methods():
-        return [j() for j in jobs]
-    global _JOBS
-    _JOBS = jobs
-    try:
-        with mp.get_context("fork").Pool(min(workers, len(jobs))) as pool:
-            return pool.map(_run_job, range(len(jobs)))
-    finally:
-        _JOBS = []
+    MIN_ROWS = 64  # below this per worker, the round trip costs more than it saves
+
+    def __init__(self, evaluate: Callable, workers: int):
+        self.evaluate, self.workers, self.pool = evaluate, workers, None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.pool is not None:
+            self.pool.terminate()
+            self.pool.join()
+            _EVALUATE.pop()
+            self.pool = None
+
+    def __call__(self, lo: np.ndarray, hi: np.ndarray, tags: np.ndarray) -> np.ndarray:
+        import multiprocessing as mp
+
+        if self.workers <= 1 or len(lo) < 2 * self.MIN_ROWS or "fork" not in mp.get_all_start_methods():
+            return self.evaluate(lo, hi, tags)
+        if self.pool is None:  # started on the first large batch: most searches never need one
+            _EVALUATE.append(self.evaluate)
+            self.pool = mp.get_context("fork").Pool(self.workers)
+        parts = np.array_split(np.arange(len(lo)), self.workers)
+        out = self.pool.starmap(_evaluate_chunk, [(lo[i], hi[i], tags[i]) for i in parts])
+        return np.concatenate(out)
 
 
 def up(x: float | Fraction) -> float:
@@ -437,10 +465,6 @@ def rigorous_constants(
         job = _Job(name, evaluate, dims_lo, dims_hi, tags, sampled_bound, sign, settings)
         return finish(job, job())
 
-    def run_parallel(jobs: list[_Job]) -> list[Bound]:
-        say("rigorous: " + ", ".join(j.name for j in jobs) + (f" ({settings.workers} processes)" if settings.workers > 1 else ""))
-        return [finish(j, r) for j, r in zip(jobs, _run_jobs(jobs, settings.workers))]
-
     def qbox(dims: list[int]):
         return jb[dims, 0][None, :], jb[dims, 1][None, :]
 
@@ -520,11 +544,21 @@ def rigorous_constants(
         tight = (point(_flat_max(ratio)) * ival.sqr(point(_jensen(lo[:, nq:], hi[:, nq:])))).sup
         return np.minimum(tight, (point(_flat_max(h)) * ival.sqr(point(s))).sup)
 
-    # the two most expensive searches, independent of each other: one process each
-    c_u, c_up = run_parallel([
-        _Job("c_u", c_u_eval, flo, fhi, faces, sampled.c_u, 1.0, settings),
-        _Job("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime, 1.0, settings),
-    ])
+    # the two most expensive searches, each over every core. ||Vm_u(v) v|| <= ||Vm_u(v)|| ||v||, so c_u's
+    # bound is one of c'_u too: when it already meets c'_u's tolerance, c'_u needs no search of its own
+    say(f"rigorous: c_u ({settings.workers} processes)" if settings.workers > 1 else "rigorous: c_u")
+    job = _Job("c_u", c_u_eval, flo, fhi, faces, sampled.c_u, 1.0, settings)
+    c_u = finish(job, job())
+    s_up = sampled.c_u_prime.sampled
+    if c_u.bound <= s_up + settings.tol * abs(s_up) + 1e-12 and c_u.bound >= s_up:
+        stats["c_u_prime"] = BBResult(c_u.bound, 0, True, 0.0)
+        gap = (c_u.bound / s_up - 1) if s_up else 0.0
+        c_up = Bound(s_up, c_u.bound, True, f"c_u's bound (c'_u <= c_u), gap {gap * 100:.3g} %",
+                     sampled.c_u_prime.argmax, sampled.c_u_prime.evaluations)
+    else:
+        say("rigorous: c_u_prime")
+        job = _Job("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime, 1.0, settings)
+        c_up = finish(job, job(cap=c_u.bound))
 
     # g_u, L_g over all joints
     all_q = list(range(n))

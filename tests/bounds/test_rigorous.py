@@ -230,3 +230,40 @@ def test_tight_coriolis_norm_encloses_the_matrices_it_bounds():
             c = 0.5 * (np.einsum("ikj->ijk", dM) + np.einsum("jki->ijk", dM) - np.einsum("kij->ijk", dM))
             Vm = np.einsum("ijk,i->kj", c, x[m])
             assert np.linalg.norm(Vm, 2) <= ub[m] * (1 + 1e-9) + 1e-12
+
+
+def test_forked_batches_give_the_in_process_bound():
+    """Splitting each batch over forked workers changes where boxes are evaluated, never the result."""
+    from certify.bounds.rigorous import _ForkedEvaluate
+
+    def f(lo, hi, _t):  # an interval bound of sum sin(3 x_i) over each box (Lipschitz 3 per coordinate)
+        mid, rad = (lo + hi) / 2, (hi - lo) / 2
+        return np.sin(3 * mid).sum(axis=1) + 3 * rad.sum(axis=1)
+
+    lo, hi = -np.ones((1, 3)), np.ones((1, 3))
+    sampled = 3.0 * np.sin(3 * 0.5236)  # near the maximiser x_i = pi/6
+    one = maximize_bound(f, lo, hi, [0], sampled, tol=1e-3, max_seconds=20)
+    with _ForkedEvaluate(f, 2) as g:
+        two = maximize_bound(g, lo, hi, [0], sampled, tol=1e-3, max_seconds=20)
+        assert g.pool is not None  # the batches were large enough to be split
+    assert g.pool is None  # and the workers are gone
+    assert (two.bound, two.boxes, two.converged) == (one.bound, one.boxes, one.converged)
+
+
+def test_c_u_prime_takes_c_u_bound_only_when_it_is_proven():
+    """c'_u <= c_u: a capped search keeps the smaller of its own bound and c_u's, and a cap below the
+    sampled value (an unsound c_u) is refused, not used."""
+    from certify.bounds.constants import Bound
+    from certify.bounds.rigorous import BBSettings, _Job
+
+    def f(lo, hi, _t):
+        return hi.max(axis=1) + (hi - lo).max(axis=1)  # a loose bound of sup x = 1 over [0, 1]
+
+    job = _Job("c_u_prime", f, np.zeros((1, 1)), np.ones((1, 1)), [0], Bound(1.0, 1.0, False, ""), 1.0,
+               BBSettings(tol=1e-9, max_boxes=3, workers=1))
+    own = job().bound
+    assert own > 1.1 and not job().converged  # the budget stops it short
+    assert job(cap=1.1).bound == 1.1 and job(cap=5.0).bound == own
+    assert job(cap=1.0).converged  # a cap at the sampled value meets the tolerance
+    with pytest.raises(InternalError, match="soundness"):
+        job(cap=0.5)
