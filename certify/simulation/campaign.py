@@ -267,7 +267,7 @@ def _worker(i: int) -> RunResult:
     return simulate(c["runs"][i], c["arm"], c["traj"], c["bounds"], c["duration"], c["coulomb"], c["dist"], c["measured"])
 
 
-def _map(runs: list[RunSpec], ctx: dict, workers: int, say: Progress) -> list[RunResult]:
+def _map(runs: list[RunSpec], ctx: dict, workers: int, say: Progress, what: str = "runs") -> list[RunResult]:
     global _CTX
     _CTX = {**ctx, "runs": runs}
     out: list[RunResult] = []
@@ -277,12 +277,12 @@ def _map(runs: list[RunSpec], ctx: dict, workers: int, say: Progress) -> list[Ru
                 for k, r in enumerate(pool.imap(_worker, range(len(runs)))):
                     out.append(r)
                     if (k + 1) % 8 == 0 or k + 1 == len(runs):
-                        say(f"simulation: {k + 1}/{len(runs)} runs")
+                        say(f"simulation: {k + 1}/{len(runs)} {what}")
         else:
             for k in range(len(runs)):
                 out.append(_worker(k))
                 if (k + 1) % 8 == 0 or k + 1 == len(runs):
-                    say(f"simulation: {k + 1}/{len(runs)} runs")
+                    say(f"simulation: {k + 1}/{len(runs)} {what}")
     finally:
         _CTX = {}
     return out
@@ -308,10 +308,10 @@ def run_campaign(
         "coulomb": np.array(fr.coulomb, float), "dist": float(fr.disturbance),
         "measured": spec.controller.gravity_at_goal == "measured",
     }
-    results = _map(_plan(spec, arm, rng), ctx, workers, say)
+    results = _map(_plan(spec, arm, rng), ctx, workers, say, "planned runs")
     box = arm.box
     unc = box.uncertain
-    for _round in range(2 if search else 0):  # adversarial search: perturb the worst runs
+    for rnd in range(2 if search else 0):  # adversarial search: perturb the worst runs
         # the run closest to its envelope and the one with the largest tracking error
         by_ratio = max(results, key=lambda r: r.ratio)
         by_error = max(results, key=lambda r: float(np.sqrt((r.E**2).sum(1)).max()))
@@ -327,5 +327,5 @@ def run_campaign(
                     y0 = y0 + rng.normal(scale=0.3 * spec.initial_error, size=len(y0))
                     y0 = spec.initial_error * y0 / np.linalg.norm(y0) * (1 - 1e-9)
                 trials.append(RunSpec(f"search {len(results) + len(trials) + 1} (from {r.spec.label})", th, y0))
-        results += _map(trials, ctx, workers, say)
+        results += _map(trials, ctx, workers, say, f"adversarial runs (round {rnd + 1} of 2)")
     return Campaign(tuple(results), time.perf_counter() - t0)
