@@ -118,7 +118,9 @@ def _summary(cert: dict) -> list[str]:
     if b.get("xi1") is not None:
         lines.append(f"  baseline [6]: alpha={b['alpha']:.4g}  xi1={b['xi1']:.6g}")
     for r in cert["requirements"]:
-        lines.append(f"  requirement {r['name']}: required {r['required']}, achieved {r['achieved']}, met={r['met']}")
+        got = r["achieved"]
+        got = "— (nothing certified)" if got is None else f"{got:.4g}" if isinstance(got, float) else str(got)
+        lines.append(f"  requirement {r['name']}: required {r['required']}, achieved {got}, met={r['met']}")
     return lines
 
 

@@ -156,6 +156,9 @@ def _at_alpha(
                 return d0, "no certified design without torque limits"
             if d0.ok:
                 return d0, "ok"
+            # kept as the fallback: where no gains meet the torque limits, the design that proves Theorem 1
+            # (and says by how much the torque exceeds) is more use than one that proves nothing
+            best = d0
             e, s = d0.ultimate.envelope_E, d0.ultimate.envelope_S
         budget = np.array(limits.torque) - torque_bound(constants, alpha, zero, zero, e, s)
         first, cands = problem.solve(alpha, e=e, s=s, budget=budget)

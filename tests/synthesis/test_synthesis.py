@@ -85,6 +85,10 @@ def test_torque_limits_are_respected_when_feasible():
     if d2 is not None and d2.torque is not None:
         assert d2.torque.within == all(b <= lim for b, lim in zip(d2.torque.bound, d2.torque.limits))
         assert not d2.ok or d2.torque.within
+    # limits no design can meet: the design reported still proves Theorem 1 (the verdict's reason is then
+    # the torque, by how much, not a Theorem 1 failure of gains shrunk for nothing)
+    if d2 is not None and not d2.ok:
+        assert d2.ultimate.holds and not d2.torque.within
 
 
 @pytest.mark.parametrize("failure", ["raise", "infeasible", "inaccurate-garbage"])
