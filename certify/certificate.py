@@ -259,6 +259,9 @@ def _simulation(out: Outcome) -> dict:
         "worst_E_from_rest": _num(c.worst_E_inside),
         # certified ultimate bound on ||E|| / worst ||E|| seen in runs from y(0) = 0, which it covers for all t
         "conservatism_ratio": _num(ult / c.worst_E_inside) if ult and c.worst_E_inside else None,
+        "max_abs_torque": [float(x) for x in c.max_torque],
+        # the per-joint bounds the runs were held to: the certified torque bounds, when limits were given
+        "torque_bound": list(out.design.torque.bound) if out.design.torque is not None and out.design.torque.within else None,
         "violations": [{"run": r.spec.label, "what": v} for r, v in c.violations],
         "recording": "simulation.rrd",
         "rerun_version": _rerun_version(),

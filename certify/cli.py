@@ -141,7 +141,8 @@ def _counterexample(outcome, spec_path: str) -> dict:
         "controller": {"alpha": d.alpha, "Kp": d.Kp.tolist(), "Kv": d.Kv.tolist()},
         "bounds": {"lambda_L": t1.lambda_L, "lambda_U": t1.lambda_U, "r1": t1.r1,
                    "ultimate_bound_E": t1.ultimate_bound_E,
-                   "rest_time": outcome.trajectory.rest_time if (outcome.theorem2 and outcome.theorem2.holds) else None},
+                   "rest_time": outcome.trajectory.rest_time if (outcome.theorem2 and outcome.theorem2.holds) else None,
+                   "torque": list(d.torque.bound) if d.torque is not None and d.torque.within else None},
     }
 
 
@@ -168,7 +169,7 @@ def _replay(argv: list[str]) -> int:
     traj = desired_trajectory(spec.trajectory, spec.robot.n)
     c, b = cx["controller"], cx["bounds"]
     bounds = Bounds(c["alpha"], np.array(c["Kp"]), np.array(c["Kv"]), b["lambda_L"], b["lambda_U"], b["r1"],
-                    b["ultimate_bound_E"], b["rest_time"])
+                    b["ultimate_bound_E"], b["rest_time"], tuple(b["torque"]) if b.get("torque") else None)
     fr = spec.robot.friction
     r = simulate(RunSpec(cx["run"], np.array(cx["theta"]), np.array(cx["y0"]), cx["adversarial_friction"]), arm, traj,
                  bounds, spec.simulation.duration, np.array(fr.coulomb, float), float(fr.disturbance),
@@ -219,7 +220,8 @@ def _run(argv: list[str]) -> int:
             from .simulation.recording import write_recording
 
             tmp = out_dir / ".simulation.rrd.tmp"
-            write_recording(str(tmp), outcome.campaign, outcome.arm, report, cert["theorem1"]["ultimate_bound_E"])
+            write_recording(str(tmp), outcome.campaign, outcome.arm, report, cert["theorem1"]["ultimate_bound_E"],
+                            cert["simulation"]["torque_bound"])
             os.replace(tmp, out_dir / "simulation.rrd")
             written.append("simulation.rrd")
             if outcome.campaign.violations:

@@ -218,6 +218,13 @@ def render_markdown(cert: dict) -> str:
             f"{_f(t1['ultimate_bound_E'] if t1 else None)} rad: conservatism ratio {_f(sim['conservatism_ratio'])}"
         )
         L.append(f"- worst ||E|| over the last fifth of a run: {_f(sim['worst_E_tail'])} rad")
+        tq = ", ".join(f"|T{i + 1}| {_f(x)}" for i, x in enumerate(sim.get("max_abs_torque") or []))
+        if sim.get("torque_bound"):
+            tq += " N m, against the certified " + ", ".join(_f(x) for x in sim["torque_bound"]) + " N m"
+        elif tq:
+            tq += " N m (no torque limits given)"
+        if tq:
+            L.append(f"- largest torque seen: {tq}")
         L.append(
             f"- recording: `{sim['recording']}` (rerun {sim['rerun_version']}); open it with "
             f"`rerun {sim['recording']}`"

@@ -63,6 +63,7 @@ class Bounds:
     r1: float
     ultimate_E: float
     rest_time: float | None  # Theorem 2 holds and the trajectory stops here
+    torque: tuple[float, ...] | None = None  # certified per-joint bounds on |T_i| (torque limits given)
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,11 @@ class Campaign:
     @property
     def worst(self) -> RunResult:
         return max(self.runs, key=lambda r: (bool(r.violations), r.ratio))
+
+    @property
+    def max_torque(self) -> np.ndarray:
+        """max |T_i(t)| per joint over every run."""
+        return np.max([np.abs(r.torque).max(axis=0) for r in self.runs], axis=0)
 
     @property
     def worst_E_tail(self) -> float:
@@ -193,6 +199,11 @@ def simulate(
     if yn.max() > envelope * (1 + SLACK):
         k = int(yn.argmax())
         viol.append(f"||y|| = {yn[k]:.6g} at t = {t[k]:.4g} s leaves the envelope {envelope:.6g}")
+    if bounds.torque is not None:
+        Tm = np.abs(torque).max(axis=0)
+        for j in np.nonzero(Tm > np.array(bounds.torque) * (1 + SLACK))[0]:
+            k = int(np.abs(torque[:, j]).argmax())
+            viol.append(f"|T{j + 1}| = {Tm[j]:.6g} at t = {t[k]:.4g} s exceeds its certified bound {bounds.torque[j]:.6g}")
     if not np.any(run.y0):
         En = np.sqrt((E**2).sum(1))
         if En.max() > bounds.ultimate_E * (1 + SLACK):

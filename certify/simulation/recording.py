@@ -1,8 +1,7 @@
 """simulation.rrd: the campaign as a rerun recording (file only: no viewer, no network).
 
 Per run, time series of E, S (per joint), ||E||, ||S||, ||y|| and V* with the certified bounds as lines, and
-the torques;
-the worst run's arm drawn moving; the certificate summary as a Markdown document. Written with
+the torques (with their certified bounds when torque limits were given); the worst run's arm drawn moving; the certificate summary as a Markdown document. Written with
 ``send_columns`` (one call per series). Open it with ``rerun simulation.rrd`` (the rerun-sdk CLI), using
 the rerun version recorded in certificate.json.
 """
@@ -42,7 +41,14 @@ def _arm_points(arm: PlanarArm, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.concatenate([pts, np.zeros(pts.shape[:2] + (1,))], axis=-1)
 
 
-def write_recording(path: str, campaign: Campaign, arm: PlanarArm, summary_md: str, ultimate_E: float | None) -> None:
+def write_recording(
+    path: str,
+    campaign: Campaign,
+    arm: PlanarArm,
+    summary_md: str,
+    ultimate_E: float | None,
+    torque_bound: tuple[float, ...] | None = None,
+) -> None:
     """Write the recording to ``path`` (overwriting)."""
     rid = hashlib.sha256(summary_md.encode()).hexdigest()[:16]
     rec = rr.RecordingStream("certify", recording_id=f"certify-{rid}")
@@ -64,6 +70,8 @@ def write_recording(path: str, campaign: Campaign, arm: PlanarArm, summary_md: s
             _series(rec, f"{base}/E/joint{j + 1}", r.t, r.E[:, j])
             _series(rec, f"{base}/S/joint{j + 1}", r.t, r.S[:, j])
             _series(rec, f"{base}/torque/joint{j + 1}", r.t, r.torque[:, j])
+            if torque_bound is not None:
+                _series(rec, f"{base}/torque/bound_joint{j + 1}", r.t, np.full(len(r.t), torque_bound[j]))
         rec.log(f"{base}/label", rr.TextDocument(r.spec.label), static=True)
     w = campaign.worst
     pts = _arm_points(arm, w.spec.theta, w.q)

@@ -69,7 +69,10 @@ CASES = [
     ("13a betas halved", "lemma13", "13a", _lemma(0.5, "beta0", "beta1", "beta2", betas=True)),
     ("13b betas halved", "lemma13", "13b", _lemma(0.5, "beta3", "beta4", betas=True)),
     ("lambda_U shrunk 10%", "lyapunov", "16a_upper", _lemma(0.9, "lambda_U")),
-    ("xi1 enlarged 10%", "lyapunov", "16b", _lemma(1.1, "xi1")),
+    # (16b) inherits (13)'s slack: on the Slotine-Li problems the worst sampled state sits 9-10 % inside it
+    # (measured: excess -0.088 and -0.098 at the true xi1), so a 10 % error is at the edge of what sampling
+    # can see there; 25 % is caught on every problem (excess >= 0.07 at 1.2 on each)
+    ("xi1 enlarged 25%", "lyapunov", "16b", _lemma(1.25, "xi1")),
     ("xi0 dropped", "lyapunov", "16b", _lemma(0.0, "xi0")),
     ("xi1* enlarged 10%", "rest", "16b_rest", _rest(1.1)),
 ]

@@ -58,6 +58,24 @@ def test_a_too_small_ultimate_bound_is_caught():
     assert any("invariant level" in v for v in bad2.violations)
 
 
+def test_runs_are_held_to_the_certified_torque_bounds():
+    """With torque limits the certificate bounds |T_i| over the certified set: a run within it passes, and a
+    torque bound below what the run needs is caught, naming the joint."""
+    out = fast_outcome("slotine-li-torque")
+    d = out.design
+    assert d.torque is not None and d.torque.within and d.ok
+    true = _bounds(out, torque=d.torque.bound)
+    run = RunSpec("on the sphere", out.arm.box.lo.copy(), np.array([0.05, 0.0, 0.0, 0.0]))
+    ok = simulate(run, out.arm, out.trajectory, true, 3.0, np.zeros(2), 0.0, False)
+    assert not ok.violations
+    seen = np.abs(ok.torque).max(axis=0)
+    assert np.all(seen <= np.array(d.torque.bound))
+    low = dataclasses.replace(true, torque=(float(seen[0]) * 0.5, float(d.torque.bound[1])))
+    bad = simulate(run, out.arm, out.trajectory, low, 3.0, np.zeros(2), 0.0, False)
+    assert any(v.startswith("|T1|") and "certified bound" in v for v in bad.violations)
+    assert not any(v.startswith("|T2|") for v in bad.violations)
+
+
 def test_the_plant_is_independent_and_agrees_with_the_model():
     """The simulated plant is Pinocchio's ABA; at the same state it agrees with the tool's own dynamics."""
     from certify.simulation.plant import TruePlant
