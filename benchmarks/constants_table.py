@@ -1,6 +1,8 @@
 """Benchmark: every constant of every shipped problem (sampled value, rigorous bound, gap, time), and the
 interval dynamics' throughput against python-flint (arb) evaluating the same enclosures, in the same run.
 
+Last, the three-link problem's enclosures with the search's batches in one process and in two, as a ratio.
+
 Usage: python benchmarks/constants_table.py [--budget SECONDS] [--boxes N]
 """
 
@@ -75,6 +77,22 @@ def throughput(boxes: int) -> None:
     print(f"  ratio ival / arb:          {t_arb / t_iv:12.1f} x")
 
 
+def parallel(problem: str, budget: float) -> None:
+    """The same enclosures with the branch and bound's batches evaluated in 1 and in 2 processes."""
+    spec = load_spec(ROOT / "problems" / f"{problem}.yaml")
+    arm = PlanarArm(parameter_box(spec.robot))
+    tr = desired_trajectory(spec.trajectory, spec.robot.n)
+    op = operating_set(spec.robot, tr)
+    sampled = estimate_constants(spec, arm, tr, op, budget=Budget())
+    times = {}
+    for w in (1, 2):
+        t = time.perf_counter()
+        rig, _ = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_seconds=budget, workers=w))
+        times[w] = time.perf_counter() - t
+    print(f"\nrigorous constants of {problem}: 1 process {times[1]:.1f} s, 2 processes {times[2]:.1f} s, "
+          f"ratio {times[1] / times[2]:.2f} x (c_u gap {100 * (rig.c_u.bound / rig.c_u.sampled - 1):.3f} %)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--budget", type=float, default=45.0, help="seconds of branch and bound per constant (as the CLI)")
@@ -82,6 +100,7 @@ def main() -> None:
     args = ap.parse_args()
     constants_table(args.budget)
     throughput(args.boxes)
+    parallel("planar3-coulomb", args.budget)
 
 
 if __name__ == "__main__":

@@ -49,6 +49,8 @@ def maximize_bound(
     batch: int = 256,
     max_boxes: int = 200_000,
     max_seconds: float = 30.0,
+    report: Callable[[int, float, float], None] | None = None,
+    report_every: float = 5.0,
 ) -> BBResult:
     """Rigorous upper bound of ``sup f`` over the union of the starting boxes ``[lo[i], hi[i]]``.
 
@@ -57,6 +59,8 @@ def maximize_bound(
     evaluate : ``(lo (N, d), hi (N, d), tags (N,)) -> (N,)`` upper bounds of f over each box
     lo, hi : (N0, d) starting boxes; tags : (N0,) integers carried to children (e.g. a cube face)
     sampled : the best value of f seen (a lower bound of the sup)
+    report : called as ``report(boxes, bound so far, seconds)`` at most every ``report_every`` seconds while
+        the search runs (progress on long searches)
     """
     t0 = time.perf_counter()
     lo, hi = np.atleast_2d(np.asarray(lo, float)), np.atleast_2d(np.asarray(hi, float))
@@ -69,6 +73,7 @@ def maximize_bound(
     keep = bounds > target
     lo, hi, tags, bounds = lo[keep], hi[keep], tags[keep], bounds[keep]
     d = lo.shape[1]
+    last = t0
     while len(bounds) and boxes < max_boxes and time.perf_counter() - t0 < max_seconds and d > 0:
         k = min(batch, len(bounds))
         pick = np.argpartition(-bounds, k - 1)[:k] if k < len(bounds) else np.arange(len(bounds))
@@ -90,6 +95,10 @@ def maximize_bound(
         hi = np.vstack([hi[rest], chi[live]])
         tags = np.concatenate([tags[rest], ctag[live]])
         bounds = np.concatenate([bounds[rest], cb[live]])
+        now = time.perf_counter()
+        if report is not None and now - last >= report_every:
+            last = now
+            report(boxes, max(settled, float(np.max(bounds, initial=-np.inf))), now - t0)
     bound = max(settled, float(np.max(bounds, initial=-np.inf)))
     if not np.isfinite(bound) and bound != np.inf:
         bound = target  # no box at all: nothing to bound (empty set)

@@ -80,15 +80,23 @@ class _Job:
     sampled: Bound
     sign: float
     settings: BBSettings
+    progress: Callable[[str], None] | None = None
 
     def __call__(self, cap: float = np.inf) -> BBResult:
         """The search; ``cap`` is an upper bound already proven by other means (c'_u <= c_u), kept if
         smaller. Batches are evaluated in ``settings.workers`` forked processes."""
         st = self.settings
+        s0 = self.sampled.sampled
+        report = None
+        if self.progress is not None:
+            def report(boxes: int, bound: float, seconds: float) -> None:
+                gap = (self.sign * bound / s0 - 1) * self.sign * 100 if s0 else 0.0
+                self.progress(f"rigorous: {self.name}: gap {gap:.3g} % after {boxes} boxes, {seconds:.0f} s "
+                              f"(target {st.tol * 100:.3g} %, budget {st.max_seconds:.0f} s)")
         with _ForkedEvaluate(lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t), st.workers) as f:
             res = maximize_bound(
-                f, self.lo, self.hi, self.tags, self.sign * self.sampled.sampled,
-                tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
+                f, self.lo, self.hi, self.tags, self.sign * s0,
+                tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch, report=report,
             )
         if cap >= res.bound:
             return res
@@ -462,7 +470,7 @@ def rigorous_constants(
 
     def run(name: str, evaluate, dims_lo, dims_hi, tags, sampled_bound: Bound, sign: float = 1.0) -> Bound:
         say(f"rigorous: {name}")
-        job = _Job(name, evaluate, dims_lo, dims_hi, tags, sampled_bound, sign, settings)
+        job = _Job(name, evaluate, dims_lo, dims_hi, tags, sampled_bound, sign, settings, say)
         return finish(job, job())
 
     def qbox(dims: list[int]):
@@ -547,7 +555,7 @@ def rigorous_constants(
     # the two most expensive searches, each over every core. ||Vm_u(v) v|| <= ||Vm_u(v)|| ||v||, so c_u's
     # bound is one of c'_u too: when it already meets c'_u's tolerance, c'_u needs no search of its own
     say(f"rigorous: c_u ({settings.workers} processes)" if settings.workers > 1 else "rigorous: c_u")
-    job = _Job("c_u", c_u_eval, flo, fhi, faces, sampled.c_u, 1.0, settings)
+    job = _Job("c_u", c_u_eval, flo, fhi, faces, sampled.c_u, 1.0, settings, say)
     c_u = finish(job, job())
     s_up = sampled.c_u_prime.sampled
     if c_u.bound <= s_up + settings.tol * abs(s_up) + 1e-12 and c_u.bound >= s_up:
@@ -557,7 +565,7 @@ def rigorous_constants(
                      sampled.c_u_prime.argmax, sampled.c_u_prime.evaluations)
     else:
         say("rigorous: c_u_prime")
-        job = _Job("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime, 1.0, settings)
+        job = _Job("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime, 1.0, settings, say)
         c_up = finish(job, job(cap=c_u.bound))
 
     # g_u, L_g over all joints

@@ -267,3 +267,13 @@ def test_c_u_prime_takes_c_u_bound_only_when_it_is_proven():
     assert job(cap=1.0).converged  # a cap at the sampled value meets the tolerance
     with pytest.raises(InternalError, match="soundness"):
         job(cap=0.5)
+
+
+def test_branch_and_bound_reports_progress_on_the_safe_side():
+    """Progress reports carry bounds that only come down and never go below the sampled value."""
+    seen = []
+    f = lambda lo, hi, _t: np.sin(3 * (lo + hi) / 2).sum(axis=1) + 1.5 * (hi - lo).sum(axis=1)  # noqa: E731
+    res = maximize_bound(f, -np.ones((1, 2)), np.ones((1, 2)), [0], 2 * np.sin(1.5), tol=1e-4,
+                         report=lambda boxes, bound, s: seen.append(bound), report_every=0.0, batch=4)
+    assert seen and all(b >= 2 * np.sin(1.5) for b in seen)
+    assert all(a >= b for a, b in zip(seen, seen[1:])) and res.bound <= seen[0]
