@@ -3,7 +3,7 @@
 The caller supplies ``evaluate(lo, hi, tag) -> upper bounds`` valid over each box (interval arithmetic) and
 the best value seen by sampling. Boxes whose bound still exceeds ``sampled + tol |sampled|`` are split in
 halves along their widest dimension (relative to the starting box), in batches so that one evaluation call
-serves many boxes. It stops when the bound is within tolerance or the budget is spent; the bound returned
+serves many boxes; a half keeps the smaller of its own bound and its parent's (both hold on it). It stops when the bound is within tolerance or the budget is spent; the bound returned
 is valid either way, and the gap reached is reported. A bound below the sampled value is a soundness bug
 and raises.
 """
@@ -87,7 +87,9 @@ def maximize_bound(
         ahi[np.arange(k), dim] = mid
         blo[np.arange(k), dim] = mid
         clo, chi, ctag = np.vstack([alo, blo]), np.vstack([ahi, bhi]), np.concatenate([ptag, ptag])
-        cb = _safe(evaluate(clo, chi, ctag))
+        # a parent's bound holds on each half too: keep the smaller (evaluations need not be monotone in the
+        # box, e.g. where a tighter form is applied only to some boxes)
+        cb = np.minimum(_safe(evaluate(clo, chi, ctag)), np.concatenate([bounds[pick], bounds[pick]]))
         boxes += len(clo)
         settled = max(settled, float(np.max(cb[cb <= target], initial=-np.inf)))
         live = cb > target

@@ -277,3 +277,10 @@ def test_branch_and_bound_reports_progress_on_the_safe_side():
                          report=lambda boxes, bound, s: seen.append(bound), report_every=0.0, batch=4)
     assert seen and all(b >= 2 * np.sin(1.5) for b in seen)
     assert all(a >= b for a, b in zip(seen, seen[1:])) and res.bound <= seen[0]
+
+
+def test_a_half_keeps_its_parents_bound_when_its_own_is_looser():
+    """An evaluator that is looser on smaller boxes (not inclusion-monotone) cannot make the bound worse."""
+    f = lambda lo, hi, _t: np.where((hi - lo).max(axis=1) >= 2.0, 1.5, 3.0)  # noqa: E731
+    res = maximize_bound(f, -np.ones((1, 1)), np.ones((1, 1)), [0], 1.0, tol=1e-3, max_boxes=64)
+    assert res.bound == 1.5 and not res.converged
