@@ -109,7 +109,9 @@ def render_markdown(cert: dict) -> str:
         L.append(_row(f"`{name}`", _f(p["nominal"], 6), f"[{_f(p['lo'], 6)}, {_f(p['hi'], 6)}]"))
     r = cert["operating_set"]["joint_limit_radius_E"]
     L.append(
-        f"\nJoint angles range over {cert['operating_set']['joint_box']} rad"
+        "\nJoint angles range over "
+        + ", ".join(f"q{i + 1} in [{_f(lo, 6)}, {_f(hi, 6)}]" for i, (lo, hi) in enumerate(cert["operating_set"]["joint_box"]))
+        + " rad"
         + (f"; the trajectory keeps ||E|| < {_f(r)} rad inside the joint limits." if r is not None else ".")
     )
 
