@@ -7,7 +7,7 @@ import ast
 from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "certify"
-ORDER = ["errors", "spec", "model", "bounds", "synthesis", "theorems", "simulation", "report"]
+ORDER = ["errors", "workers", "spec", "model", "bounds", "synthesis", "theorems", "simulation", "report"]
 TOP = {"pipeline", "certificate", "cli", "regenerate", "__init__", "__main__"}
 
 

@@ -36,6 +36,7 @@ from ..model.planar import PlanarArm
 from ..model.trajectory import DesiredTrajectory
 from ..spec.types import PointToPoint, Sinusoid, Spec, TrajectoryBounds
 from ..errors import InternalError
+from ..workers import can_fork, fork_pool
 from .branch_and_bound import BBResult, maximize_bound
 from .constants import Bound, Constants
 from .operating_set import OperatingSet
@@ -133,13 +134,11 @@ class _ForkedEvaluate:
             self.pool = None
 
     def __call__(self, lo: np.ndarray, hi: np.ndarray, tags: np.ndarray) -> np.ndarray:
-        import multiprocessing as mp
-
-        if self.workers <= 1 or len(lo) < 2 * self.MIN_ROWS or "fork" not in mp.get_all_start_methods():
+        if self.workers <= 1 or len(lo) < 2 * self.MIN_ROWS or not can_fork():
             return self.evaluate(lo, hi, tags)
         if self.pool is None:  # started on the first large batch: most searches never need one
             _EVALUATE.append(self.evaluate)
-            self.pool = mp.get_context("fork").Pool(self.workers)
+            self.pool = fork_pool(self.workers)
         parts = np.array_split(np.arange(len(lo)), self.workers)
         out = self.pool.starmap(_evaluate_chunk, [(lo[i], hi[i], tags[i]) for i in parts])
         return np.concatenate(out)

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import multiprocessing as mp
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -33,6 +32,7 @@ from ..model.controller import control_torque
 from ..model.planar import PlanarArm
 from ..model.trajectory import DesiredTrajectory
 from ..spec.types import Spec
+from ..workers import can_fork, fork_pool
 from .plant import TruePlant
 
 __all__ = ["RunSpec", "RunResult", "Campaign", "run_campaign", "simulate", "SLACK"]
@@ -283,8 +283,8 @@ def _map(runs: list[RunSpec], ctx: dict, workers: int, say: Progress, what: str 
     _CTX = {**ctx, "runs": runs}
     out: list[RunResult] = []
     try:
-        if workers > 1 and "fork" in mp.get_all_start_methods() and len(runs) > 1:
-            with mp.get_context("fork").Pool(workers) as pool:
+        if workers > 1 and can_fork() and len(runs) > 1:
+            with fork_pool(workers) as pool:
                 for k, r in enumerate(pool.imap(_worker, range(len(runs)))):
                     out.append(r)
                     if (k + 1) % 8 == 0 or k + 1 == len(runs):
