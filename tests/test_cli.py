@@ -142,3 +142,31 @@ def test_a_broken_certificate_is_loud_and_saves_a_replayable_counterexample(monk
     cx = tmp_path / "out" / "counterexample.json"
     assert json.loads(cx.read_text())["schema"] == "certify/counterexample/v1"
     assert cli.main(["replay", str(cx)]) == 1  # still violated under the patched slack
+
+
+def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
+    """SIGINT reaches the whole process group (as Ctrl-C does) while forked workers run: one
+    'interrupted' line, exit 3, no traceback from any worker, no partial output directory."""
+    import os
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "certify", str(ROOT / "problems" / "planar3-coulomb.yaml"),
+                          "--out", str(out)], cwd=tmp_path, stderr=subprocess.PIPE, stdout=subprocess.PIPE,
+                         text=True, start_new_session=True)
+    lines = []
+    deadline = time.time() + 120
+    while time.time() < deadline:  # wait until the forked branch and bound runs
+        line = p.stderr.readline()
+        lines.append(line)
+        if "processes)" in line or not line:
+            break
+    time.sleep(2.0)
+    os.killpg(p.pid, signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    err = "".join(lines) + err
+    assert p.returncode == 3, err[-2000:]
+    assert "certify: interrupted" in err
+    assert "Traceback" not in err and "ForkPoolWorker" not in err and "KeyboardInterrupt" not in err
+    assert not out.exists()
