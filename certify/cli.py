@@ -10,6 +10,7 @@ requirement not met; 2 invalid or unreadable spec; 3 internal or solver failure 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import tempfile
@@ -45,9 +46,9 @@ def _parser(check: bool) -> argparse.ArgumentParser:
     p.add_argument("spec", help="the robot spec (YAML)")
     p.add_argument("--out", metavar="DIR", help="output folder" + ("" if check else " (default reports/NAME/)"))
     p.add_argument("--fast", action="store_true", help="sampled constants with a small budget: an estimate, never a proof")
-    p.add_argument("--tol", type=float, default=0.01, metavar="T",
+    p.add_argument("--tol", type=_open_unit, default=0.01, metavar="T",
                    help="branch and bound stops when bound/sampled - 1 <= T for every constant (default 0.01)")
-    p.add_argument("--budget", type=float, default=45.0, metavar="S",
+    p.add_argument("--budget", type=_positive, default=45.0, metavar="S",
                    help="seconds of branch and bound per constant at most (default 45); the bound is valid "
                         "either way, the report shows the gap reached")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
@@ -55,6 +56,26 @@ def _parser(check: bool) -> argparse.ArgumentParser:
                    help="print a short Markdown summary (for a CI log or a pull-request comment) instead of the usual lines")
     p.add_argument("--version", action="version", version=f"certify {__version__}")
     return p
+
+
+def _number(text: str, ok, expected: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        x = math.nan
+    if not (math.isfinite(x) and ok(x)):
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")  # usage error: exit 2
+    return x
+
+
+def _open_unit(text: str) -> float:
+    """--tol: a relative gap strictly between 0 and 1."""
+    return _number(text, lambda x: 0 < x < 1, "a relative gap with 0 < T < 1 (0.01 is 1 %)")
+
+
+def _positive(text: str) -> float:
+    """--budget: seconds, > 0."""
+    return _number(text, lambda x: x > 0, "a number of seconds > 0")
 
 
 def _progress(stream):
@@ -198,9 +219,6 @@ def _run(argv: list[str]) -> int:
     t0 = time.perf_counter()
     spec = load_spec(args.spec)
     say(f"spec {args.spec}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'")
-    if not (0 < args.tol < 1) or not args.budget > 0:
-        raise SpecError("<command line>", "--tol" if not (0 < args.tol < 1) else "--budget",
-                        "expected 0 < tol < 1 and budget > 0 seconds", args.tol if not (0 < args.tol < 1) else args.budget)
     settings = BBSettings(tol=args.tol, max_seconds=args.budget)
     outcome = run(spec, fast=args.fast, progress=say, settings=settings)
     import shlex

@@ -121,9 +121,11 @@ def test_fast_is_never_a_proof(monkeypatch, tmp_path):
     assert code == 1 and cert["verdict"] == "estimated"
 
 
-def test_bad_tolerance_is_a_usage_error(tmp_path):
-    r = _certify(str(SLOTINE), "--tol", "2", cwd=tmp_path)
-    assert r.returncode == 2 and "--tol" in r.stderr and "Traceback" not in r.stderr
+@pytest.mark.parametrize("args", [("--tol", "2"), ("--tol", "0"), ("--budget", "0"), ("--budget", "nan")])
+def test_bad_tolerance_or_budget_is_a_usage_error(tmp_path, args):
+    r = _certify(str(SLOTINE), *args, cwd=tmp_path)
+    assert r.returncode == 2 and f"argument {args[0]}: expected" in r.stderr and "Traceback" not in r.stderr
+    assert "invalid spec" not in r.stderr  # the spec is fine: it is the command line
 
 
 def test_a_broken_certificate_is_loud_and_saves_a_replayable_counterexample(monkeypatch, tmp_path, capsys):
