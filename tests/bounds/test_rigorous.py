@@ -274,7 +274,8 @@ def test_branch_and_bound_reports_progress_on_the_safe_side():
     seen = []
     f = lambda lo, hi, _t: np.sin(3 * (lo + hi) / 2).sum(axis=1) + 1.5 * (hi - lo).sum(axis=1)  # noqa: E731
     res = maximize_bound(f, -np.ones((1, 2)), np.ones((1, 2)), [0], 2 * np.sin(1.5), tol=1e-4,
-                         report=lambda boxes, bound, s: seen.append(bound), report_every=0.0, batch=4)
+                         report=lambda boxes, bound, s: seen.append(bound), report_every=0.0, batch=4,
+                         max_boxes=400)
     assert seen and all(b >= 2 * np.sin(1.5) for b in seen)
     assert all(a >= b for a, b in zip(seen, seen[1:])) and res.bound <= seen[0]
 
