@@ -209,7 +209,8 @@ def render_markdown(cert: dict) -> str:
         L.append(
             f"\n{sim['runs']} closed-loop runs on an independent plant ({sim['plant']}), parameters at the vertices "
             "and inside the box, initial errors at 0 and on the sphere ||y(0)|| = initial_error, Coulomb friction "
-            "and disturbance pushing along S, then a seeded search around the worst runs."
+            "and disturbance pushing along S, then a seeded adversarial search (an evolution strategy on "
+            "max ||y(t)|| / envelope and on max ||E(t)|| from y(0) = 0, from the worst runs)."
         )
         L.append(f"\n- **confirmed: {_f(sim['confirmed'])}**" + ("" if sim["confirmed"] else " — SOUNDNESS FAILURE"))
         for v in sim["violations"][:5]:

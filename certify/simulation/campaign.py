@@ -6,14 +6,17 @@ then random interior points; initial errors alternate between y(0) = 0 and point
 ``||y(0)|| = initial_error``; Coulomb friction and the disturbance push along S (they enter V*dot as
 ``S' F``), smoothed by tanh so the integrator (BDF: error-controlled and implicit, since the loop is stiff
 when Kv / m1 is large) sees a smooth field.
-Then a seeded search perturbs the parameters and initial errors of the run closest to its envelope and of
-the run with the largest tracking error, keeping what raises ``max_t ||y(t)|| / envelope`` or ``||E||``.
+Then a seeded adversarial search: for each of ``max_t ||y(t)|| / envelope`` and ``max_t ||E(t)||`` from
+y(0) = 0 (what the ultimate bound covers), a
+(1 + lambda) evolution strategy perturbs the parameters and initial error of the worst run so far, growing
+its step on success and halving it on failure, over SEARCH_ROUNDS rounds.
 
 Checks, each a soundness failure when violated beyond integration slack:
 - the invariant level: ``V*(t) <= max(V*(0), lambda_U r1^2)`` for all t;
 - the envelope ``||y(t)|| <= sqrt(max(V*(0), lambda_U r1^2) / lambda_L)``;
 - a run from y(0) = 0 (inside the ultimate set) keeps ``||E(t)|| <= ultimate_bound_E``;
-- under Theorem 2, V* does not grow once the trajectory has stopped.
+- under Theorem 2, V* does not grow once the trajectory has stopped;
+- with torque limits, ``|T_i(t)|`` stays within its certified bound.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from .plant import TruePlant
 __all__ = ["RunSpec", "RunResult", "Campaign", "run_campaign", "simulate", "SLACK"]
 
 SLACK = 1e-3  # relative: integration error (rtol 1e-6) is far below it; a real violation is not
+SEARCH_ROUNDS = 4  # adversarial search rounds (each waits for the previous one: its parents)
 Progress = Callable[[str], None]
 
 
@@ -306,10 +310,11 @@ def run_campaign(
     bounds: Bounds,
     *,
     workers: int = 2,
-    search: int = 8,
+    search: int = 16,
     progress: Progress | None = None,
 ) -> Campaign:
-    """The whole campaign: planned runs, then a seeded adversarial search around the worst ones."""
+    """The whole campaign: planned runs, then ``search`` runs of a seeded adversarial search from the worst
+    ones (SEARCH_ROUNDS rounds of an evolution strategy on the envelope ratio and on the tracking error)."""
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     rng = np.random.default_rng(spec.simulation.seed)
@@ -322,21 +327,43 @@ def run_campaign(
     results = _map(_plan(spec, arm, rng), ctx, workers, say, "planned runs")
     box = arm.box
     unc = box.uncertain
-    for rnd in range(2 if search else 0):  # adversarial search: perturb the worst runs
-        # the run closest to its envelope and the one with the largest tracking error
-        by_ratio = max(results, key=lambda r: r.ratio)
-        by_error = max(results, key=lambda r: float(np.sqrt((r.E**2).sum(1)).max()))
-        worst = [by_ratio] if by_error is by_ratio else [by_ratio, by_error]
-        trials = []
-        for r in worst:
-            for _ in range(max(search // 4, 1)):
-                th = r.spec.theta.copy()
-                span = box.hi[unc] - box.lo[unc]
-                th[unc] = np.clip(th[unc] + rng.normal(scale=0.25, size=len(unc)) * span, box.lo[unc], box.hi[unc])
-                y0 = r.spec.y0.copy()
-                if np.any(y0):
-                    y0 = y0 + rng.normal(scale=0.3 * spec.initial_error, size=len(y0))
-                    y0 = spec.initial_error * y0 / np.linalg.norm(y0) * (1 - 1e-9)
-                trials.append(RunSpec(f"search {len(results) + len(trials) + 1} (from {r.spec.label})", th, y0))
-        results += _map(trials, ctx, workers, say, f"adversarial runs (round {rnd + 1} of 2)")
+    span = box.hi[unc] - box.lo[unc]
+
+    def mutate(r: RunResult, sigma: float, label: str) -> RunSpec:
+        th = r.spec.theta.copy()
+        x = th[unc] + rng.normal(scale=sigma, size=len(unc)) * span
+        lo, hi = box.lo[unc], box.hi[unc]
+        x = np.where(x < lo, 2 * lo - x, np.where(x > hi, 2 * hi - x, x))  # reflected: a vertex parent
+        th[unc] = np.clip(x, lo, hi)  # does not land on itself again and again, as clipping would
+        y0 = r.spec.y0.copy()
+        if np.any(y0):  # stay on the sphere ||y(0)|| = initial_error (runs from 0 stay at 0)
+            y0 = y0 + rng.normal(scale=sigma * spec.initial_error, size=len(y0))
+            y0 = spec.initial_error * y0 / np.linalg.norm(y0) * (1 - 1e-9)
+        return RunSpec(label, th, y0, r.spec.adversarial)
+
+    # adversarial search: a seeded (1 + lambda) evolution strategy per objective, from the worst run so far,
+    # its step size (a fraction of each parameter's range) grown on success and halved on failure
+    def from_rest(r: RunResult) -> float:  # what the ultimate bound on ||E|| covers for all t
+        return float(np.sqrt((r.E**2).sum(1)).max()) if not np.any(r.spec.y0) else -np.inf
+
+    objectives = {
+        "envelope": lambda r: r.ratio,  # max ||y(t)|| / certified envelope
+        "error from rest": from_rest,  # max ||E(t)|| of a run from y(0) = 0, against the ultimate bound
+    }
+    rounds = SEARCH_ROUNDS if search else 0
+    per = max(search // (len(objectives) * max(rounds, 1)), 1)
+    sigma = dict.fromkeys(objectives, 0.25)
+    for rnd in range(rounds):
+        parents = {k: max(results, key=f) for k, f in objectives.items()}
+        trials, owner = [], []
+        for k, r in parents.items():
+            for _ in range(per):
+                trials.append(mutate(r, sigma[k], f"search {len(results) + len(trials) + 1} ({k}, from {r.spec.label.split(' (')[0]})"))
+                owner.append(k)
+        new = _map(trials, ctx, workers, say, f"adversarial runs (round {rnd + 1} of {rounds})")
+        for k, f in objectives.items():
+            mine = [f(x) for x, o in zip(new, owner) if o == k]
+            better = bool(mine) and max(mine) > f(parents[k])
+            sigma[k] = min(sigma[k] * 1.5, 0.5) if better else sigma[k] * 0.5
+        results += new
     return Campaign(tuple(results), time.perf_counter() - t0)
