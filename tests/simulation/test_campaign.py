@@ -133,3 +133,21 @@ def test_covering_design_meets_every_pair_of_ends():
     for i in range(9):
         for j in range(i + 1, 9):
             assert {(r[i], r[j]) for r in rows} == {(0, 0), (0, 1), (1, 0), (1, 1)}
+
+
+def test_adversarial_search_explores_without_repeating_runs(slotine_campaign):
+    """Every search run is new (reflection at the box keeps a vertex parent from landing on itself), the
+    envelope search keeps sphere starts on the sphere, and the from-rest search keeps y(0) = 0."""
+    out, c = slotine_campaign
+    search = [r for r in c.runs if r.spec.label.startswith("search")]
+    assert len(search) >= 8
+    keys = {(tuple(np.round(r.spec.theta, 12)), tuple(np.round(r.spec.y0, 12))) for r in c.runs}
+    assert len(keys) == len(c.runs)
+    for r in search:
+        ny = float(np.linalg.norm(r.spec.y0))
+        if "error from rest" in r.spec.label:
+            assert ny == 0.0
+        elif ny:
+            assert abs(ny - out.spec.initial_error) <= 1e-6 * out.spec.initial_error
+        box = out.arm.box
+        assert np.all(box.lo <= r.spec.theta) and np.all(r.spec.theta <= box.hi)
