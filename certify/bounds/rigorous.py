@@ -32,10 +32,10 @@ from fractions import Fraction
 import ival
 import numpy as np
 
+from ..errors import InternalError
 from ..model.planar import PlanarArm
 from ..model.trajectory import DesiredTrajectory
 from ..spec.types import PointToPoint, Sinusoid, Spec, TrajectoryBounds
-from ..errors import InternalError
 from ..workers import can_fork, fork_pool
 from .branch_and_bound import BBResult, maximize_bound
 from .constants import Bound, Constants
@@ -101,7 +101,7 @@ class _Job:
             )
         if cap >= res.bound:
             return res
-        s = self.sign * self.sampled.sampled
+        s = self.sign * s0
         if cap < s:
             raise InternalError(f"soundness check failed: {self.name}'s cap {cap!r} below the sampled value {s!r}")
         return replace(res, bound=cap, converged=res.converged or cap <= s + st.tol * abs(s) + 1e-12)
