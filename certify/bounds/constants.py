@@ -11,8 +11,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 __all__ = ["Bound", "Constants", "Betas", "beta_terms", "k_alpha", "lambda2"]
 
 

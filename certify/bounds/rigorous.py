@@ -277,7 +277,6 @@ def _arr(nested, shape: tuple) -> ival.Interval:
 
 def _combine(Y: ival.Interval, w: ival.Interval) -> ival.Interval:
     """``sum_{i,p} w[v, i, p] Y[N, i, p, ...]`` -> (N, V, ...)."""
-    N = Y.shape[0]
     n_links, n_p = Y.shape[1], Y.shape[2]
     extra = Y.shape[3:]
     acc = None
@@ -399,7 +398,7 @@ def _jensen(plo: np.ndarray, phi: np.ndarray) -> np.ndarray:
 
 def _vm_at(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
     """``Vm(x)_kj = sum_{link,p} w[v,link,p] sum_i c[N,link,p,i,j,k] x_i`` -> (N, V, corners, k, j)."""
-    N, nl, npar, n = c.shape[0], c.shape[1], c.shape[2], c.shape[3]
+    n = c.shape[3]
     acc = None
     for i in range(n):
         xi = point(X[:, :, i])  # (N, K)
@@ -665,7 +664,7 @@ def _trajectory_bounds(tr: DesiredTrajectory, sampled: Constants, settings: BBSe
             continue
         trig = ival.cos if k == 0 else ival.sin
 
-        def ev(lo, hi, _t, coefs=coefs, trig=trig):
+        def ev(lo, hi, _t, coefs=coefs, trig=trig, crude=crude):
             t = ival.Interval(lo[:, 0].copy(), hi[:, 0].copy())
             comps = [coefs[i] * trig(w[i] * t + ph[i]) for i in range(len(A))]
             return np.minimum(vector_norm_upper(comps), crude)
@@ -784,7 +783,7 @@ class TrigBasisM:
         bm = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (N, nb) approximate midpoint values
         Kmid = (self.K.inf + self.K.sup) / 2  # (V, k, l, nb)
         Mmid = np.einsum("nb,vklb->nvkl", bm, Kmid)
-        ev, W = np.linalg.eigh(Mmid)
+        _, W = np.linalg.eigh(Mmid)
         W = W[..., ::-1]  # largest eigen-direction first, smallest last
         Wp = point(W)
         # P[n, v, i, j, beta] = w_i' K_beta w_j, then T_ij = sum_beta b_beta P_ij,beta

@@ -185,7 +185,7 @@ def simulate(
     V = np.empty(len(t))
     torque = np.empty((len(t), n))
     for k in range(len(t)):
-        q, qd, T, _, e, s = forces(t[k], X[k])
+        q, _qd, T, _, e, s = forces(t[k], X[k])
         M = pin.crba(plant.model, plant.data, q)
         M = np.triu(M) + np.triu(M, 1).T
         E[k], S[k], torque[k] = e, s, T

@@ -275,7 +275,7 @@ def best_alpha_for_gains(
     grid: int = 33,
 ) -> tuple[Design, tuple[AlphaPoint, ...]]:
     """Given gains without alpha: the alpha in ``alpha_range`` with the best verified design."""
-    rc, sp = recheck(Kp, Kv, 1.0, None, None, None)
+    _, sp = recheck(Kp, Kv, 1.0, None, None, None)
     points = {}
 
     def score(a: float) -> float:
