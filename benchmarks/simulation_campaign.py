@@ -29,8 +29,7 @@ def main() -> None:
         out = run(spec, fast=True, simulate=False)  # the design; its numbers come from sampled constants
         t1, d = out.theorem1, out.design
         rest = out.trajectory.rest_time if out.theorem2.holds else None
-        tq = d.torque.bound if d.torque is not None and d.torque.within else None
-        b = Bounds(d.alpha, d.Kp, d.Kv, t1.lambda_L, t1.lambda_U, t1.r1, t1.ultimate_bound_E, rest, tq)
+        b = Bounds.of(d, t1, rest)
         t = time.perf_counter()
         c = run_campaign(spec, out.arm, out.trajectory, b)
         sim = time.perf_counter() - t

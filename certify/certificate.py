@@ -261,7 +261,7 @@ def _simulation(out: Outcome) -> dict:
         "conservatism_ratio": _num(ult / c.worst_E_inside) if ult and c.worst_E_inside else None,
         "max_abs_torque": [float(x) for x in c.max_torque],
         # the per-joint bounds the runs were held to: the certified torque bounds, when limits were given
-        "torque_bound": list(out.design.torque.bound) if out.design.torque is not None and out.design.torque.within else None,
+        "torque_bound": list(c.bounds.torque) if c.bounds.torque is not None else None,
         "violations": [{"run": r.spec.label, "what": v} for r, v in c.violations],
         "recording": "simulation.rrd",
         "rerun_version": _rerun_version(),

@@ -148,7 +148,7 @@ def _summary(cert: dict) -> list[str]:
 def _counterexample(outcome, spec_path: str) -> dict:
     """Everything needed to replay the first violated run."""
     run_, what = outcome.campaign.violations[0]
-    d, t1 = outcome.design, outcome.theorem1
+    b = outcome.campaign.bounds  # what the run was held to
     return {
         "schema": "certify/counterexample/v1",
         "spec": str(Path(spec_path).resolve()),
@@ -159,11 +159,9 @@ def _counterexample(outcome, spec_path: str) -> dict:
         "theta_names": list(outcome.arm.box.names),
         "y0": [float(x) for x in run_.spec.y0],
         "adversarial_friction": run_.spec.adversarial,
-        "controller": {"alpha": d.alpha, "Kp": d.Kp.tolist(), "Kv": d.Kv.tolist()},
-        "bounds": {"lambda_L": t1.lambda_L, "lambda_U": t1.lambda_U, "r1": t1.r1,
-                   "ultimate_bound_E": t1.ultimate_bound_E,
-                   "rest_time": outcome.trajectory.rest_time if (outcome.theorem2 and outcome.theorem2.holds) else None,
-                   "torque": list(d.torque.bound) if d.torque is not None and d.torque.within else None},
+        "controller": {"alpha": b.alpha, "Kp": b.Kp.tolist(), "Kv": b.Kv.tolist()},
+        "bounds": {"lambda_L": b.lambda_L, "lambda_U": b.lambda_U, "r1": b.r1, "ultimate_bound_E": b.ultimate_E,
+                   "rest_time": b.rest_time, "torque": list(b.torque) if b.torque is not None else None},
     }
 
 
@@ -238,8 +236,7 @@ def _run(argv: list[str]) -> int:
             from .simulation.recording import write_recording
 
             tmp = out_dir / ".simulation.rrd.tmp"
-            write_recording(str(tmp), outcome.campaign, outcome.arm, report, cert["theorem1"]["ultimate_bound_E"],
-                            cert["simulation"]["torque_bound"])
+            write_recording(str(tmp), outcome.campaign, outcome.arm, report)
             os.replace(tmp, out_dir / "simulation.rrd")
             written.append("simulation.rrd")
             if outcome.campaign.violations:

@@ -169,9 +169,7 @@ def run(
 
         t = time.perf_counter()
         rest = traj.rest_time if (t2 is not None and t2.holds) else None
-        tq = design.torque.bound if design.torque is not None and design.torque.within else None
-        b = Bounds(design.alpha, design.Kp, design.Kv, t1.lambda_L, t1.lambda_U, t1.r1, t1.ultimate_bound_E, rest, tq)
-        campaign = run_campaign(spec, arm, traj, b, progress=say)
+        campaign = run_campaign(spec, arm, traj, Bounds.of(design, t1, rest), progress=say)
         timings["simulation"] = time.perf_counter() - t
         if not campaign.confirmed:
             run_, what = campaign.violations[0] if campaign.violations else (campaign.worst, "a run failed")

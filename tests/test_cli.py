@@ -162,7 +162,7 @@ def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
     while time.time() < deadline:  # wait until the forked branch and bound runs
         line = p.stderr.readline()
         lines.append(line)
-        if "processes)" in line or not line:
+        if "rigorous: c_u" in line or not line:
             break
     time.sleep(2.0)
     os.killpg(p.pid, signal.SIGINT)

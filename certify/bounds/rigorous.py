@@ -85,9 +85,17 @@ class _Job:
 
     def __call__(self, cap: float = np.inf) -> BBResult:
         """The search; ``cap`` is an upper bound already proven by other means (c'_u <= c_u), kept if
-        smaller. Batches are evaluated in ``settings.workers`` forked processes."""
+        smaller, and no search runs when it already meets the tolerance. Batches are evaluated in
+        ``settings.workers`` forked processes."""
         st = self.settings
         s0 = self.sampled.sampled
+        s = self.sign * s0
+        if cap < s:
+            raise InternalError(f"soundness check failed: {self.name}'s cap {cap!r} below the sampled value {s!r}")
+        if cap <= s + st.tol * abs(s) + 1e-12:
+            return BBResult(cap, 0, True, 0.0)
+        if self.progress is not None:
+            self.progress(f"rigorous: {self.name}")
         report = None
         if self.progress is not None:
             def report(boxes: int, bound: float, seconds: float) -> None:
@@ -99,12 +107,7 @@ class _Job:
                 f, self.lo, self.hi, self.tags, self.sign * s0,
                 tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch, report=report,
             )
-        if cap >= res.bound:
-            return res
-        s = self.sign * s0
-        if cap < s:
-            raise InternalError(f"soundness check failed: {self.name}'s cap {cap!r} below the sampled value {s!r}")
-        return replace(res, bound=cap, converged=res.converged or cap <= s + st.tol * abs(s) + 1e-12)
+        return res if cap >= res.bound else replace(res, bound=cap)
 
 
 _EVALUATE: list[Callable] = []  # read by forked workers (closures cannot be pickled, but fork inherits them)
@@ -454,11 +457,14 @@ def rigorous_constants(
     stats: dict[str, BBResult] = {}
     rest = list(range(1, n))
 
-    def finish(job: _Job, res: BBResult) -> Bound:
+    def finish(job: _Job, res: BBResult, capped_by: str = "") -> Bound:
         stats[job.name] = res
         value = job.sign * res.bound
         s_val = job.sampled.sampled
         gap = (value / s_val - 1) * job.sign if s_val != 0 else 0.0
+        if capped_by and res.boxes == 0:  # the cap met the tolerance: no search ran
+            return Bound(s_val, value, True, f"{capped_by}, gap {gap * 100:.3g} %", job.sampled.argmax,
+                         job.sampled.evaluations)
         how = (
             f"interval branch and bound: {res.boxes} boxes, {res.seconds:.2f} s, gap {gap * 100:.3g} %"
             + ("" if res.converged else " (budget spent before the tolerance)")
@@ -467,7 +473,6 @@ def rigorous_constants(
         return Bound(s_val, value, True, how, job.sampled.argmax, job.sampled.evaluations + res.boxes)
 
     def run(name: str, evaluate, dims_lo, dims_hi, tags, sampled_bound: Bound, sign: float = 1.0) -> Bound:
-        say(f"rigorous: {name}")
         job = _Job(name, evaluate, dims_lo, dims_hi, tags, sampled_bound, sign, settings, say)
         return finish(job, job())
 
@@ -518,11 +523,12 @@ def rigorous_constants(
         plain scale s (1 / min ||x||) is first order away from the face centre."""
         A, X, s = vm_corners(lo, hi, t, ia.dpi)
         f = norm_upper(A)  # (N, V, K)
+        xl = _corner_norm_lower(X)  # (N, K)
         if tvn is not None:
             # the tight bound only where the cheap one exceeds the best midpoint value of the box: elsewhere
             # the entry cannot be the box's maximum
-            approx = np.linalg.norm((A.inf + A.sup) / 2, 2, axis=(-2, -1)) / _corner_norm_lower(X)[:, None, :]
-            top = (f / _corner_norm_lower(X)[:, None, :]) > approx.reshape(len(f), -1).max(axis=1)[:, None, None]
+            approx = np.linalg.norm((A.inf + A.sup) / 2, 2, axis=(-2, -1)) / xl[:, None, :]
+            top = (f / xl[:, None, :]) > approx.reshape(len(f), -1).max(axis=1)[:, None, None]
             idx = np.nonzero(top)  # (box, vertex, corner) triples
             if len(idx[0]):
                 qlo, qhi = lo[:, :nq], hi[:, :nq]
@@ -536,7 +542,7 @@ def rigorous_constants(
                 f = f.copy()
                 f[idx] = np.minimum(f[idx], tvn.norm_upper(idx[1], X[idx[0], idx[2]], bflat,
                                                            (b0flat, half, tvn.derivative_maps(rest))))
-        ratio = (point(f) / point(_corner_norm_lower(X))[:, None, :]).sup  # (N, V, K): f(x_j) / ||x_j||
+        ratio = (point(f) / point(xl)[:, None, :]).sup  # (N, V, K): f(x_j) / ||x_j||
         tight = (point(_flat_max(ratio)) * point(_jensen(lo[:, nq:], hi[:, nq:]))).sup
         return np.minimum(tight, (point(_flat_max(f)) * point(s)).sup)
 
@@ -552,19 +558,10 @@ def rigorous_constants(
 
     # the two most expensive searches, each over every core. ||Vm_u(v) v|| <= ||Vm_u(v)|| ||v||, so c_u's
     # bound is one of c'_u too: when it already meets c'_u's tolerance, c'_u needs no search of its own
-    say(f"rigorous: c_u ({settings.workers} processes)" if settings.workers > 1 else "rigorous: c_u")
     job = _Job("c_u", c_u_eval, flo, fhi, faces, sampled.c_u, 1.0, settings, say)
     c_u = finish(job, job())
-    s_up = sampled.c_u_prime.sampled
-    if c_u.bound <= s_up + settings.tol * abs(s_up) + 1e-12 and c_u.bound >= s_up:
-        stats["c_u_prime"] = BBResult(c_u.bound, 0, True, 0.0)
-        gap = (c_u.bound / s_up - 1) if s_up else 0.0
-        c_up = Bound(s_up, c_u.bound, True, f"c_u's bound (c'_u <= c_u), gap {gap * 100:.3g} %",
-                     sampled.c_u_prime.argmax, sampled.c_u_prime.evaluations)
-    else:
-        say("rigorous: c_u_prime")
-        job = _Job("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime, 1.0, settings, say)
-        c_up = finish(job, job(cap=c_u.bound))
+    job = _Job("c_u_prime", c_up_eval, flo, fhi, faces, sampled.c_u_prime, 1.0, settings, say)
+    c_up = finish(job, job(cap=c_u.bound), capped_by="c_u's bound (c'_u <= c_u)")
 
     # g_u, L_g over all joints
     all_q = list(range(n))
@@ -940,7 +937,6 @@ class TrigBasisVmNorm:
         Tr = np.einsum("mb,mbis->mis", np.abs(bc), Br + g2 * absB, optimize=True)
         Tr = Tr + np.einsum("mb,mbis->mis", br, absB + Br, optimize=True)
         Tr = Tr * (1 + 2 * k2 * eps) + 1e-300
-        lo_T, hi_T = Tm - Tr, Tm + Tr  # widened below by the outward sum; intersected with the centred form
         B = [[point(Tm[:, r, c]) + ival.Interval(-Tr[:, r, c], Tr[:, r, c]) for c in range(n)] for r in range(n)]
         if centre is not None:
             b0, half, Ds = centre
@@ -962,7 +958,6 @@ class TrigBasisVmNorm:
                 np.maximum((point(Tm[:, r, c]) - point(Tr[:, r, c])).inf, (point(Cm[:, r, c]) - point(Cr[:, r, c])).inf),
                 np.minimum((point(Tm[:, r, c]) + point(Tr[:, r, c])).sup, (point(Cm[:, r, c]) + point(Cr[:, r, c])).sup),
             ) for c in range(n)] for r in range(n)]
-        del lo_T, hi_T
         G = [[None] * n for _ in range(n)]
         for a in range(n):
             for b in range(a, n):

@@ -66,11 +66,11 @@ def _simulation_plots(outcome, t1: dict) -> list[str]:
     if c is None:
         return []
     w = c.worst
-    rest = [r for r in c.runs if not np.any(r.spec.y0)]
+    rest = [r for r in c.runs if r.from_rest]
     plots = []
     series = []
-    for k, r in enumerate(sorted(rest, key=lambda r: -float(np.sqrt((r.E**2).sum(1)).max()))[:4]):
-        series.append(Series(list(r.t[::3]), list(np.sqrt((r.E**2).sum(1))[::3]), r.spec.label))
+    for r in sorted(rest, key=lambda r: -float(r.E_norm.max()))[:4]:
+        series.append(Series(list(r.t[::3]), list(r.E_norm[::3]), r.spec.label))
     if series:
         plots.append(line_plot(series, title="||E(t)|| of runs from y(0) = 0 against the certified ultimate bound",
                                xlabel="t (s)", ylabel="rad", hlines=((t1["ultimate_bound_E"], "certified ultimate bound"),)))

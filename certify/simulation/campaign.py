@@ -69,6 +69,14 @@ class Bounds:
     rest_time: float | None  # Theorem 2 holds and the trajectory stops here
     torque: tuple[float, ...] | None = None  # certified per-joint bounds on |T_i| (torque limits given)
 
+    @classmethod
+    def of(cls, design, theorem1, rest_time: float | None) -> Bounds:
+        """The promises of a design (`certify.synthesis.Design`) whose Theorem 1 (`Theorem1Result`) holds;
+        ``rest_time`` when Theorem 2 holds."""
+        t1 = theorem1
+        return cls(design.alpha, design.Kp, design.Kv, t1.lambda_L, t1.lambda_U, t1.r1, t1.ultimate_bound_E,
+                   rest_time, design.certified_torque)
+
 
 @dataclass(frozen=True)
 class RunResult:
@@ -89,6 +97,15 @@ class RunResult:
         return np.sqrt((self.E**2).sum(1) + (self.S**2).sum(1))
 
     @property
+    def E_norm(self) -> np.ndarray:
+        return np.sqrt((self.E**2).sum(1))
+
+    @property
+    def from_rest(self) -> bool:
+        """The run starts at y(0) = 0, inside the ultimate set: the ultimate bound on ||E|| covers all of it."""
+        return not np.any(self.spec.y0)
+
+    @property
     def ratio(self) -> float:
         """max ||y(t)|| / envelope: how close the run came to the certified bound (<= 1)."""
         return float(self.y_norm.max() / self.envelope_y) if self.envelope_y > 0 else 0.0
@@ -97,13 +114,14 @@ class RunResult:
     def E_tail(self) -> float:
         """max ||E|| over the last fifth of the run."""
         k = max(int(0.8 * len(self.t)), 0)
-        return float(np.sqrt((self.E[k:] ** 2).sum(1)).max())
+        return float(self.E_norm[k:].max())
 
 
 @dataclass(frozen=True)
 class Campaign:
     runs: tuple[RunResult, ...]
     seconds: float
+    bounds: Bounds  # what every run was held to
 
     @property
     def violations(self) -> list[tuple[RunResult, str]]:
@@ -130,7 +148,7 @@ class Campaign:
     def worst_E_inside(self) -> float | None:
         """max ||E(t)|| over all t of the runs that start inside the ultimate set (y(0) = 0): what the
         certified ultimate bound on ||E|| covers for all t, whether or not the error then decays."""
-        inside = [float(np.sqrt((r.E**2).sum(1)).max()) for r in self.runs if not np.any(r.spec.y0)]
+        inside = [float(r.E_norm.max()) for r in self.runs if r.from_rest]
         return max(inside) if inside else None
 
 
@@ -343,12 +361,10 @@ def run_campaign(
 
     # adversarial search: a seeded (1 + lambda) evolution strategy per objective, from the worst run so far,
     # its step size (a fraction of each parameter's range) grown on success and halved on failure
-    def from_rest(r: RunResult) -> float:  # what the ultimate bound on ||E|| covers for all t
-        return float(np.sqrt((r.E**2).sum(1)).max()) if not np.any(r.spec.y0) else -np.inf
-
     objectives = {
         "envelope": lambda r: r.ratio,  # max ||y(t)|| / certified envelope
-        "error from rest": from_rest,  # max ||E(t)|| of a run from y(0) = 0, against the ultimate bound
+        # max ||E(t)|| of a run from y(0) = 0, against the ultimate bound
+        "error from rest": lambda r: float(r.E_norm.max()) if r.from_rest else -np.inf,
     }
     rounds = SEARCH_ROUNDS if search else 0
     per = max(search // (len(objectives) * max(rounds, 1)), 1)
@@ -366,4 +382,4 @@ def run_campaign(
             better = bool(mine) and max(mine) > f(parents[k])
             sigma[k] = min(sigma[k] * 1.5, 0.5) if better else sigma[k] * 0.5
         results += new
-    return Campaign(tuple(results), time.perf_counter() - t0)
+    return Campaign(tuple(results), time.perf_counter() - t0, bounds)

@@ -41,14 +41,7 @@ def _arm_points(arm: PlanarArm, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.concatenate([pts, np.zeros(pts.shape[:2] + (1,))], axis=-1)
 
 
-def write_recording(
-    path: str,
-    campaign: Campaign,
-    arm: PlanarArm,
-    summary_md: str,
-    ultimate_E: float | None,
-    torque_bound: tuple[float, ...] | None = None,
-) -> None:
+def write_recording(path: str, campaign: Campaign, arm: PlanarArm, summary_md: str) -> None:
     """Write the recording to ``path`` (overwriting)."""
     rid = hashlib.sha256(summary_md.encode()).hexdigest()[:16]
     rec = rr.RecordingStream("certify", recording_id=f"certify-{rid}")
@@ -56,22 +49,19 @@ def write_recording(
     rec.log("summary", rr.TextDocument(summary_md, media_type=rr.MediaType.MARKDOWN), static=True)
     for k, r in enumerate(campaign.runs):
         base = f"runs/{k:03d}"
-        En = np.sqrt((r.E**2).sum(1))
-        Sn = np.sqrt((r.S**2).sum(1))
-        _series(rec, f"{base}/norm_E", r.t, En)
-        _series(rec, f"{base}/norm_S", r.t, Sn)
+        _series(rec, f"{base}/norm_E", r.t, r.E_norm)
+        _series(rec, f"{base}/norm_S", r.t, np.sqrt((r.S**2).sum(1)))
         _series(rec, f"{base}/norm_y", r.t, r.y_norm)
         _series(rec, f"{base}/V", r.t, r.V)
         _series(rec, f"{base}/bound_envelope_y", r.t, np.full(len(r.t), r.envelope_y))
         _series(rec, f"{base}/bound_level_V", r.t, np.full(len(r.t), r.level))
-        if ultimate_E is not None:
-            _series(rec, f"{base}/bound_ultimate_E", r.t, np.full(len(r.t), ultimate_E))
+        _series(rec, f"{base}/bound_ultimate_E", r.t, np.full(len(r.t), campaign.bounds.ultimate_E))
         for j in range(r.torque.shape[1]):
             _series(rec, f"{base}/E/joint{j + 1}", r.t, r.E[:, j])
             _series(rec, f"{base}/S/joint{j + 1}", r.t, r.S[:, j])
             _series(rec, f"{base}/torque/joint{j + 1}", r.t, r.torque[:, j])
-            if torque_bound is not None:
-                _series(rec, f"{base}/torque/bound_joint{j + 1}", r.t, np.full(len(r.t), torque_bound[j]))
+            if campaign.bounds.torque is not None:
+                _series(rec, f"{base}/torque/bound_joint{j + 1}", r.t, np.full(len(r.t), campaign.bounds.torque[j]))
         rec.log(f"{base}/label", rr.TextDocument(r.spec.label), static=True)
     w = campaign.worst
     pts = _arm_points(arm, w.spec.theta, w.q)

@@ -59,6 +59,11 @@ class Design:
         torque_ok = self.torque is None or self.torque.within
         return self.ultimate.holds and self.ultimate.initial_error_covered and torque_ok
 
+    @property
+    def certified_torque(self) -> tuple[float, ...] | None:
+        """Per-joint bounds on |T_i| over the certified set, when torque limits were given and are met."""
+        return self.torque.bound if self.torque is not None and self.torque.within else None
+
 
 @dataclass(frozen=True)
 class AlphaPoint:

@@ -265,6 +265,7 @@ def test_c_u_prime_takes_c_u_bound_only_when_it_is_proven():
     assert own > 1.1 and not job().converged  # the budget stops it short
     assert job(cap=1.1).bound == 1.1 and job(cap=5.0).bound == own
     assert job(cap=1.0).converged  # a cap at the sampled value meets the tolerance
+    assert job(cap=1.0).boxes == 0  # ... so no search runs at all
     with pytest.raises(InternalError, match="soundness"):
         job(cap=0.5)
 

@@ -17,8 +17,7 @@ from tests.conftest import ROOT, fast_outcome
 def _bounds(out, **change) -> Bounds:
     d, t1 = out.design, out.theorem1
     rest = out.trajectory.rest_time if out.theorem2.holds else None
-    b = Bounds(d.alpha, d.Kp, d.Kv, t1.lambda_L, t1.lambda_U, t1.r1, t1.ultimate_bound_E, rest)
-    return dataclasses.replace(b, **change)
+    return dataclasses.replace(Bounds.of(d, t1, rest), **change)
 
 
 def _small(out, runs=6, duration=3.0):
@@ -97,7 +96,7 @@ def test_recording_reads_back(tmp_path, slotine_campaign):
 
     out, c = slotine_campaign
     path = tmp_path / "simulation.rrd"
-    write_recording(str(path), c, out.arm, "# summary", out.theorem1.ultimate_bound_E)
+    write_recording(str(path), c, out.arm, "# summary")
     reader = rr.chunk.RrdReader(str(path))
     store = reader.store()
     schema = str(store.schema())
