@@ -25,7 +25,7 @@ import itertools
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -209,34 +209,37 @@ def simulate(
         E[k], S[k], torque[k] = e, s, T
         V[k] = 0.5 * s @ M @ s + 0.5 * e @ Kp @ e  # (15), with the true inertia
     level = max(V[0], bounds.lambda_U * bounds.r1**2)
-    envelope = math.sqrt(level / bounds.lambda_L)
-    viol = []
-    ok = sol.status == 0
-    if not ok:
-        viol.append(f"integration failed: {sol.message}")
-    if V.max() > level * (1 + SLACK):
-        k = int(V.argmax())
-        viol.append(f"V* = {V[k]:.6g} at t = {t[k]:.4g} s exceeds the invariant level {level:.6g}")
-    yn = np.sqrt((E**2).sum(1) + (S**2).sum(1))
-    if yn.max() > envelope * (1 + SLACK):
+    res = RunResult(run, t, E, S, V, torque, X[:, :n], math.sqrt(level / bounds.lambda_L), level, (), sol.status == 0)
+    return replace(res, violations=tuple(_violations(res, bounds, duration, sol.message)))
+
+
+def _violations(r: RunResult, bounds: Bounds, duration: float, message: str) -> list[str]:
+    """What a run breaks of the certificate (each beyond the integration slack)."""
+    t, viol = r.t, []
+    if not r.ok:
+        viol.append(f"integration failed: {message}")
+    if r.V.max() > r.level * (1 + SLACK):
+        k = int(r.V.argmax())
+        viol.append(f"V* = {r.V[k]:.6g} at t = {t[k]:.4g} s exceeds the invariant level {r.level:.6g}")
+    yn = r.y_norm
+    if yn.max() > r.envelope_y * (1 + SLACK):
         k = int(yn.argmax())
-        viol.append(f"||y|| = {yn[k]:.6g} at t = {t[k]:.4g} s leaves the envelope {envelope:.6g}")
+        viol.append(f"||y|| = {yn[k]:.6g} at t = {t[k]:.4g} s leaves the envelope {r.envelope_y:.6g}")
     if bounds.torque is not None:
-        Tm = np.abs(torque).max(axis=0)
+        Tm = np.abs(r.torque).max(axis=0)
         for j in np.nonzero(Tm > np.array(bounds.torque) * (1 + SLACK))[0]:
-            k = int(np.abs(torque[:, j]).argmax())
+            k = int(np.abs(r.torque[:, j]).argmax())
             viol.append(f"|T{j + 1}| = {Tm[j]:.6g} at t = {t[k]:.4g} s exceeds its certified bound {bounds.torque[j]:.6g}")
-    if not np.any(run.y0):
-        En = np.sqrt((E**2).sum(1))
+    if r.from_rest:
+        En = r.E_norm
         if En.max() > bounds.ultimate_E * (1 + SLACK):
             k = int(En.argmax())
             viol.append(f"||E|| = {En[k]:.6g} at t = {t[k]:.4g} s leaves the ultimate bound {bounds.ultimate_E:.6g}")
     if bounds.rest_time is not None and bounds.rest_time < duration:
-        after = t >= bounds.rest_time
-        Va = V[after]
+        Va = r.V[t >= bounds.rest_time]
         if len(Va) > 1 and np.any(np.diff(Va) > SLACK * max(Va[0], 1e-12)):
             viol.append("V* grows after the trajectory stopped (Theorem 2)")
-    return RunResult(run, t, E, S, V, torque, X[:, :n], envelope, level, tuple(viol), ok)
+    return viol
 
 
 # ---- the campaign -------------------------------------------------------------------------------------------------
