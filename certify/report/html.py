@@ -95,8 +95,12 @@ def _arm(outcome) -> str:
     return arm_picture(pts, title=f"the arm at q_d(0) = [{', '.join(f'{v:.3g}' for v in q)}] rad")
 
 
-def html_data(cert: dict, outcome) -> dict[str, Any]:
-    """Everything the template shows: the certificate plus pre-rendered plots."""
+def html_data(cert: dict, outcome=None) -> dict[str, Any]:
+    """Everything the template shows: the certificate plus pre-rendered plots.
+
+    Without ``outcome`` (a certificate read back from certificate.json) the report has no arm picture or
+    simulation plots; everything else comes from ``cert`` alone.
+    """
     consts = cert["constants"]
     rows = [
         {"key": k, "meaning": m, "sampled": consts[k]["sampled"], "bound": consts[k]["bound"],
@@ -109,10 +113,10 @@ def html_data(cert: dict, outcome) -> dict[str, Any]:
         "verdict_words": VERDICT_WORDS.get(cert["verdict"], cert["verdict"]),
         "constant_rows": rows,
         "betas": [{"key": k, **consts[k]} for k in ("beta0", "beta1", "beta2", "beta3", "beta4") if k in consts],
-        "arm_svg": _arm(outcome),
+        "arm_svg": _arm(outcome) if outcome is not None else None,
         "quadratic_svg": _quadratic_plot(t1) if t1 else None,
         "alpha_svg": _alpha_plot(cert["synthesis"]["alpha_search"]) if cert.get("synthesis") else None,
-        "simulation_svgs": _simulation_plots(outcome, t1) if t1 else [],
+        "simulation_svgs": _simulation_plots(outcome, t1) if t1 and outcome is not None else [],
         "gain_sentence": _gain_sentence(t1, cert["baseline"]),
     }
 
