@@ -21,7 +21,7 @@ import math
 import os
 import re
 from collections.abc import Callable, Hashable, Sequence
-from decimal import Decimal
+from decimal import Decimal, InvalidOperation
 from fractions import Fraction
 from functools import partial
 from typing import Any, ClassVar, Literal, TypeVar
@@ -30,6 +30,8 @@ import numpy as np
 import yaml
 
 from certify.errors import SpecError
+from certify.spec import ranges as R
+from certify.spec.ranges import Range
 from certify.spec.types import (
     ControllerSpec,
     Friction,
@@ -108,7 +110,19 @@ def _construct_float(loader: _Loader, node: yaml.Node) -> Decimal:
         return Decimal(special.replace(".", ""))
     if not _DECIMAL_TEXT.fullmatch(text):
         raise _Refused(f"expected a decimal number, found {text!r}", node.start_mark)
-    return Decimal(text)
+    try:
+        return Decimal(text)
+    except InvalidOperation:  # an exponent past what a Decimal can hold: 1e99999999999999999999
+        raise _Refused(f"the number {text} is out of range (at most 1e300 in magnitude)", node.start_mark) from None
+
+
+def _construct_str(loader: _Loader, node: yaml.Node) -> str:
+    """A string; one with a lone surrogate (a "\\ud800" escape) is not Unicode text and cannot be shown."""
+    text = loader.construct_scalar(node)
+    bad = next((c for c in text if "\ud800" <= c <= "\udfff"), None)
+    if bad is not None:
+        raise _Refused(f"a string holds a lone surrogate U+{ord(bad):04X}, which is not Unicode text", node.start_mark)
+    return text
 
 
 def _resolvers() -> dict[str, list[tuple[str, re.Pattern[str]]]]:
@@ -130,7 +144,7 @@ class _Loader(yaml.SafeLoader):
         _TAG + "bool": yaml.SafeLoader.construct_yaml_bool,
         _TAG + "int": _construct_int,
         _TAG + "float": _construct_float,
-        _TAG + "str": yaml.SafeLoader.construct_yaml_str,
+        _TAG + "str": _construct_str,
         _TAG + "seq": yaml.SafeLoader.construct_yaml_seq,
         _TAG + "map": yaml.SafeLoader.construct_yaml_map,
         None: yaml.SafeLoader.construct_undefined,
@@ -296,12 +310,22 @@ def _section(m: dict[Any, Any], key: str) -> Any:
     return {} if value is None else value
 
 
-_EXPECTED = {"any": "a number", "nonneg": "a non-negative number", "positive": "a positive number"}
+# Sign-only ranges for numbers whose magnitude the general gate already limits (spreads, internal pairs).
+_ANY = Range(-Fraction(_BIG), Fraction(_BIG))
+_NONNEG = Range(Fraction(0), Fraction(_BIG))
+_POSITIVE = Range(Fraction(0), Fraction(_BIG), open_lo=True)
 
 
-def _exact(node: Any, path: str, sign: str = "any") -> Fraction:
-    """A number (not a bool) as the exact rational the user wrote; `sign` is any, nonneg or positive."""
-    expected = f"expected {_EXPECTED[sign]}"
+def _expected(rng: Range) -> str:
+    """"expected a positive number in [1e-06, 100] m" (the range only where it is physical)."""
+    if rng.hi == _BIG and rng.lo in (0, -_BIG):
+        return f"expected {rng.kind}"
+    return f"expected {rng.kind} in {rng}"
+
+
+def _exact(node: Any, path: str, rng: Range = _ANY) -> Fraction:
+    """A number (not a bool) as the exact rational the user wrote, inside `rng` (`certify.spec.ranges`)."""
+    expected = _expected(rng)
     if isinstance(node, bool) or not isinstance(node, int | Decimal):
         raise _Invalid(path, expected, node)
     if isinstance(node, Decimal) and not node.is_finite():
@@ -309,27 +333,27 @@ def _exact(node: Any, path: str, sign: str = "any") -> Fraction:
     if not -_BIG <= node <= _BIG or (node != 0 and -_SMALL < node < _SMALL):
         raise _Invalid(path, f"{expected} of magnitude between 1e-300 and 1e300 (or 0)", node)
     q = Fraction(node)
-    if sign == "positive" and q <= 0 or sign == "nonneg" and q < 0:
+    if q not in rng:
         raise _Invalid(path, expected, node)
     return q
 
 
-def _number(node: Any, path: str, sign: str = "any") -> float:
-    return float(_exact(node, path, sign))
+def _number(node: Any, path: str, rng: Range = _ANY) -> float:
+    return float(_exact(node, path, rng))
 
 
-def _integer(node: Any, path: str, minimum: int) -> int:
-    if isinstance(node, bool) or not isinstance(node, int) or node < minimum:
-        raise _Invalid(path, f"expected an integer >= {minimum}", node)
+def _integer(node: Any, path: str, minimum: int, maximum: int) -> int:
+    if isinstance(node, bool) or not isinstance(node, int) or not minimum <= node <= maximum:
+        raise _Invalid(path, f"expected an integer >= {minimum} and <= {maximum}", node)
     return node
 
 
-def _pair(node: Any, path: str, strict: bool) -> Interval:
-    """``[lo, hi]`` with lo < hi (`strict`) or lo <= hi, exact."""
+def _pair(node: Any, path: str, strict: bool, rng: Range = _ANY) -> Interval:
+    """``[lo, hi]`` with lo < hi (`strict`) or lo <= hi, exact, both ends inside `rng`."""
     expected = f"expected [lo, hi] with lo {'<' if strict else '<='} hi"
     if not isinstance(node, list) or len(node) != 2:
         raise _Invalid(path, expected, node)
-    lo, hi = _exact(node[0], f"{path}[0]"), _exact(node[1], f"{path}[1]")
+    lo, hi = _exact(node[0], f"{path}[0]", rng), _exact(node[1], f"{path}[1]", rng)
     if lo > hi or strict and lo == hi:
         raise _Invalid(path, expected, node)
     return lo, hi
@@ -341,8 +365,8 @@ _FORMS = (
 )
 
 
-def _uncertain(node: Any, path: str, sign: str = "any") -> Uncertain:
-    """A possibly uncertain number in any form of SPEC.md section 1; the whole range must obey `sign`."""
+def _uncertain(node: Any, path: str, rng: Range = _ANY) -> Uncertain:
+    """A possibly uncertain number in any form of SPEC.md section 1; its whole range must lie in `rng`."""
     if isinstance(node, list):
         lo, hi = _pair(node, path, strict=False)
         nominal = (lo + hi) / 2
@@ -361,18 +385,18 @@ def _uncertain(node: Any, path: str, sign: str = "any") -> Uncertain:
                     _key(path, "nominal"), "expected a nominal value inside 'range'", _shown(m["nominal"])
                 )
         elif spread == "rel":
-            rel = _exact(m["rel"], _key(path, "rel"), "nonneg")
+            rel = _exact(m["rel"], _key(path, "rel"), _NONNEG)
             lo, hi = sorted((nominal * (1 - rel), nominal * (1 + rel)))
         elif spread == "abs":
-            half = _exact(m["abs"], _key(path, "abs"), "nonneg")
+            half = _exact(m["abs"], _key(path, "abs"), _NONNEG)
             lo, hi = nominal - half, nominal + half
     elif isinstance(node, bool) or not isinstance(node, int | Decimal):
-        raise _Invalid(path, f"expected {_EXPECTED[sign]}", node, hint=_FORMS)
+        raise _Invalid(path, _expected(rng), node, hint=_FORMS)
     else:
-        nominal = lo = hi = _exact(node, path, sign)
-    if sign == "positive" and lo <= 0 or sign == "nonneg" and lo < 0:
+        nominal = lo = hi = _exact(node, path, rng)
+    if lo not in rng or hi not in rng:
         whole = "" if lo == hi else f": every value of the range [{float(lo):g}, {float(hi):g}] must be"
-        raise _Invalid(path, f"expected {_EXPECTED[sign]}{whole}", node)
+        raise _Invalid(path, f"{_expected(rng)}{whole}", node)
     return Uncertain(float(nominal), float(lo), float(hi), lo, hi)
 
 
@@ -409,7 +433,7 @@ def _matrix(node: Any, path: str, n: int) -> tuple[tuple[float, ...], ...]:
     for i, row in enumerate(node):
         if not isinstance(row, list) or len(row) != n:
             raise _Invalid(f"{path}[{i}]", shape, row)
-    a = np.array([[_number(x, f"{path}[{i}][{j}]") for j, x in enumerate(row)] for i, row in enumerate(node)])
+    a = np.array([[_number(x, f"{path}[{i}][{j}]", R.GAIN) for j, x in enumerate(row)] for i, row in enumerate(node)])
     scale = float(np.max(np.abs(a)))
     for i, j in zip(*np.triu_indices(n, 1), strict=True):
         if abs(a[i, j] - a[j, i]) > 1e-12 * scale:
@@ -425,6 +449,13 @@ def _matrix(node: Any, path: str, n: int) -> tuple[tuple[float, ...], ...]:
         raise _Invalid(
             path, f"expected a positive definite matrix (smallest eigenvalue {smallest:g})", _shown(node)
         )
+    if not smallest >= R.GAIN_MIN_EIGENVALUE:
+        raise _Invalid(
+            path,
+            f"expected a positive definite matrix with smallest eigenvalue >= {float(R.GAIN_MIN_EIGENVALUE):g} "
+            f"(it is {smallest:g}: a gain that small does nothing)",
+            _shown(node),
+        )
     return tuple(tuple(float(x) for x in row) for row in a)
 
 
@@ -437,11 +468,20 @@ def _float_pair(pair: Interval) -> tuple[float, float]:
 
 
 # Parsers of one field, all ``(node, path) -> value``.
-_positive = partial(_number, sign="positive")
-_nonneg = partial(_number, sign="nonneg")
-_nonneg_uncertain = partial(_uncertain, sign="nonneg")
-_limit_pair = partial(_pair, strict=True)
-_box_pair = partial(_pair, strict=False)
+def _in(rng: Range) -> Callable[[Any, str], float]:
+    return partial(_number, rng=rng)
+
+
+def _exact_in(rng: Range) -> Callable[[Any, str], Fraction]:
+    return partial(_exact, rng=rng)
+
+
+def _uncertain_in(rng: Range) -> Callable[[Any, str], Uncertain]:
+    return partial(_uncertain, rng=rng)
+
+
+_limit_pair = partial(_pair, strict=True, rng=R.ANGLE)
+_box_pair = partial(_pair, strict=False, rng=R.ANGLE)
 
 
 def _per_joint(n: int, item: Callable[[Any, str], T]) -> Callable[[Any, str], tuple[T, ...]]:
@@ -457,30 +497,30 @@ def _link(node: Any, path: str) -> Link:
     com, com_path = m["com"], _key(path, "com")
     if isinstance(com, dict) and ("x" in com or "y" in com):  # {x, y}; otherwise one (uncertain) number
         c = _mapping(com, com_path, ("x", "y"), required=("x",))
-        com_x = _uncertain(c["x"], _key(com_path, "x"))
-        com_y = _optional(c, "y", com_path, _uncertain, Uncertain.exact(0))
+        com_x = _uncertain(c["x"], _key(com_path, "x"), R.COM)
+        com_y = _optional(c, "y", com_path, _uncertain_in(R.COM), Uncertain.exact(0))
     else:
-        com_x, com_y = _uncertain(com, com_path), Uncertain.exact(0)
+        com_x, com_y = _uncertain(com, com_path, R.COM), Uncertain.exact(0)
     return Link(
-        length=_uncertain(m["length"], _key(path, "length"), "positive"),
-        mass=_uncertain(m["mass"], _key(path, "mass"), "nonneg"),
+        length=_uncertain(m["length"], _key(path, "length"), R.LENGTH),
+        mass=_uncertain(m["mass"], _key(path, "mass"), R.MASS),
         com_x=com_x,
         com_y=com_y,
-        inertia=_uncertain(m["inertia"], _key(path, "inertia"), "nonneg"),
+        inertia=_uncertain(m["inertia"], _key(path, "inertia"), R.INERTIA),
     )
 
 
 def _payload(node: Any, path: str) -> Payload:
     m = _mapping(node, path, ("mass",), required=("mass",))
-    return Payload(_uncertain(m["mass"], _key(path, "mass"), "nonneg"))
+    return Payload(_uncertain(m["mass"], _key(path, "mass"), R.MASS))
 
 
 def _friction(node: Any, path: str, n: int) -> Friction:
     m = _mapping(node, path, ("viscous", "coulomb", "disturbance"))
     return Friction(
-        viscous=_optional(m, "viscous", path, _per_joint(n, _nonneg_uncertain), (Uncertain.exact(0),) * n),
-        coulomb=_optional(m, "coulomb", path, _per_joint(n, _nonneg), (0.0,) * n),
-        disturbance=_optional(m, "disturbance", path, _nonneg, 0.0),
+        viscous=_optional(m, "viscous", path, _per_joint(n, _uncertain_in(R.VISCOUS)), (Uncertain.exact(0),) * n),
+        coulomb=_optional(m, "coulomb", path, _per_joint(n, _in(R.COULOMB)), (0.0,) * n),
+        disturbance=_optional(m, "disturbance", path, _in(R.DISTURBANCE), 0.0),
     )
 
 
@@ -492,7 +532,7 @@ def _robot(node: Any, path: str) -> tuple[PlanarRobot, tuple[Interval, ...] | No
         raise _Invalid(_key(path, "kind"), message)
     keys = ("kind", "gravity", "links", "payload", "joint_limits", "friction")
     m = _mapping(node, path, keys)
-    gravity = _uncertain(_required(m, "gravity", path), _key(path, "gravity"), "nonneg")
+    gravity = _uncertain(_required(m, "gravity", path), _key(path, "gravity"), R.GRAVITY)
     links, links_path = _required(m, "links", path), _key(path, "links")
     if not isinstance(links, list) or not 1 <= len(links) <= MAX_LINKS:
         raise _Invalid(links_path, f"expected a list of 1 to {MAX_LINKS} links, base to tip", links)
@@ -512,33 +552,34 @@ def _robot(node: Any, path: str) -> tuple[PlanarRobot, tuple[Interval, ...] | No
 def _trajectory(node: Any, path: str, n: int) -> tuple[Trajectory, tuple[Interval, ...]]:
     """The desired trajectory and, per joint, the exact range of angles it visits."""
     kind = _kind(node, path, ("sinusoid", "point-to-point", "bounds"))
-    numbers = _per_joint(n, _exact)
+    angles = _per_joint(n, _exact_in(R.ANGLE))
     zeros = (Fraction(0),) * n
     if kind == "sinusoid":
         keys = ("kind", "amplitude", "omega", "phase", "offset")
         m = _mapping(node, path, keys, required=("kind", "amplitude", "omega"))
-        amplitude = numbers(m["amplitude"], _key(path, "amplitude"))
-        omega = numbers(m["omega"], _key(path, "omega"))
+        amplitude = angles(m["amplitude"], _key(path, "amplitude"))
+        omega = _per_joint(n, _exact)(m["omega"], _key(path, "omega"))
         for i, (a, w) in enumerate(zip(amplitude, omega, strict=True)):
-            if a != 0 and w <= 0:
-                message = "expected a positive number (rad/s) where the amplitude is not 0"
+            if w not in R.OMEGA and not (a == 0 and w == 0):  # a joint at rest may say omega 0
+                message = _expected(R.OMEGA) + (" where the amplitude is not 0" if w <= 0 else "")
                 raise _Invalid(f"{path}.omega[{i}]", message, m["omega"][i])
-        phase, offset = (_optional(m, key, path, numbers, zeros) for key in ("phase", "offset"))
+        phase = _optional(m, "phase", path, _per_joint(n, _exact_in(R.PHASE)), zeros)
+        offset = _optional(m, "offset", path, angles, zeros)
         sinusoid = Sinusoid(_floats(amplitude), _floats(omega), _floats(phase), _floats(offset))
         return sinusoid, tuple((o - abs(a), o + abs(a)) for o, a in zip(offset, amplitude, strict=True))
     if kind == "point-to-point":
         keys = ("kind", "start", "goal", "duration")
         m = _mapping(node, path, keys, required=keys)
-        start, goal = numbers(m["start"], _key(path, "start")), numbers(m["goal"], _key(path, "goal"))
-        move = PointToPoint(_floats(start), _floats(goal), _positive(m["duration"], _key(path, "duration")))
+        start, goal = angles(m["start"], _key(path, "start")), angles(m["goal"], _key(path, "goal"))
+        move = PointToPoint(_floats(start), _floats(goal), _number(m["duration"], _key(path, "duration"), R.DURATION))
         # The quintic is monotone, so it stays in the box spanned by start and goal.
         return move, tuple((min(s, g), max(s, g)) for s, g in zip(start, goal, strict=True))
     keys = ("kind", "velocity", "acceleration", "position")
     m = _mapping(node, path, keys, required=keys)
     box = _per_joint(n, _box_pair)(m["position"], _key(path, "position"))
     bounds = TrajectoryBounds(
-        velocity=_nonneg(m["velocity"], _key(path, "velocity")),
-        acceleration=_nonneg(m["acceleration"], _key(path, "acceleration")),
+        velocity=_number(m["velocity"], _key(path, "velocity"), R.VELOCITY),
+        acceleration=_number(m["acceleration"], _key(path, "acceleration"), R.ACCELERATION),
         position=tuple(_float_pair(pair) for pair in box),
     )
     return bounds, box
@@ -557,9 +598,9 @@ def _check_inside(visited: tuple[Interval, ...], limits: tuple[Interval, ...], p
 def _limits(node: Any, path: str, n: int) -> Limits:
     m = _mapping(node, path, ("kp_max", "kv_max", "torque"))
     return Limits(
-        kp_max=_optional(m, "kp_max", path, _positive, None),
-        kv_max=_optional(m, "kv_max", path, _positive, None),
-        torque=_optional(m, "torque", path, _per_joint(n, _positive), None),
+        kp_max=_optional(m, "kp_max", path, _in(R.GAIN_LIMIT), None),
+        kv_max=_optional(m, "kv_max", path, _in(R.GAIN_LIMIT), None),
+        torque=_optional(m, "torque", path, _per_joint(n, _in(R.TORQUE)), None),
     )
 
 
@@ -567,6 +608,8 @@ def _alpha_range(node: Any, path: str) -> tuple[float, float]:
     lo, hi = _pair(node, path, strict=True)
     if lo <= 0:
         raise _Invalid(path, "expected [lo, hi] with 0 < lo < hi", node)
+    if lo not in R.ALPHA or hi not in R.ALPHA:
+        raise _Invalid(path, f"expected [lo, hi] with both ends in {R.ALPHA}", node)
     return float(lo), float(hi)
 
 
@@ -589,7 +632,7 @@ def _controller(node: Any, path: str, n: int) -> ControllerSpec:
             message = "required when Kp and Kv are not given: synthesis needs a gain limit"
             raise _Invalid(f"{path}.limits.{key}", message)
     return ControllerSpec(
-        alpha=_optional(m, "alpha", path, _positive, None),
+        alpha=_optional(m, "alpha", path, _in(R.ALPHA), None),
         alpha_range=_optional(m, "alpha_range", path, _alpha_range, (0.1, 50.0)),
         Kp=kp,
         Kv=kv,
@@ -607,18 +650,26 @@ def _boolean(node: Any, path: str) -> bool:
 def _requirements(node: Any, path: str) -> Requirements:
     m = _mapping(node, path, ("tracking_error", "asymptotic"))
     return Requirements(
-        tracking_error=_optional(m, "tracking_error", path, _positive, None),
+        tracking_error=_optional(m, "tracking_error", path, _in(R.TRACKING_ERROR), None),
         asymptotic=_optional(m, "asymptotic", path, _boolean, None),
     )
 
 
 def _simulation(node: Any, path: str) -> SimulationSpec:
     m = _mapping(node, path, ("duration", "runs", "seed"))
-    return SimulationSpec(
-        duration=_optional(m, "duration", path, _positive, 10.0),
-        runs=_optional(m, "runs", path, partial(_integer, minimum=1), 32),
-        seed=_optional(m, "seed", path, partial(_integer, minimum=0), 0),
+    sim = SimulationSpec(
+        duration=_optional(m, "duration", path, _in(R.SIM_DURATION), 10.0),
+        runs=_optional(m, "runs", path, partial(_integer, minimum=R.SIM_RUNS[0], maximum=R.SIM_RUNS[1]), 32),
+        seed=_optional(m, "seed", path, partial(_integer, minimum=0, maximum=R.SEED_MAX), 0),
     )
+    if sim.runs * sim.duration > R.SIM_WORK:
+        raise _Invalid(
+            path,
+            f"runs x duration = {sim.runs} x {sim.duration:g} s = {sim.runs * sim.duration:g} simulated seconds "
+            f"exceeds the cap of {R.SIM_WORK} (about ten minutes of campaign on two cores)",
+            hint="ask for fewer runs or a shorter duration",
+        )
+    return sim
 
 
 _NAME = re.compile(r"[A-Za-z0-9_-]+")
@@ -636,9 +687,15 @@ def _spec(data: Any) -> Spec:
     if not isinstance(name, str) or not _NAME.fullmatch(name):
         hint = None if isinstance(name, str) else "write it in quotes"
         raise _Invalid("name", "expected a name of letters, digits, '-' and '_'", name, hint)
+    if len(name) > R.NAME_MAX:
+        raise _Invalid("name", f"expected a name of at most {R.NAME_MAX} characters (it names the output folder)",
+                       hint=f"it has {len(name)}")
     description = m.get("description")
     if description is not None and not isinstance(description, str):
         raise _Invalid("description", "expected a string", description)
+    if description is not None and len(description) > R.DESCRIPTION_MAX:
+        raise _Invalid("description", f"expected at most {R.DESCRIPTION_MAX} characters",
+                       hint=f"it has {len(description)}; put long notes in a YAML comment")
     robot, joint_limits = _robot(_required(m, "robot", ""), "robot")
     trajectory, visited = _trajectory(_required(m, "trajectory", ""), "trajectory", robot.n)
     if joint_limits is not None:
@@ -649,7 +706,7 @@ def _spec(data: Any) -> Spec:
         robot=robot,
         trajectory=trajectory,
         controller=_controller(_section(m, "controller"), "controller", robot.n),
-        initial_error=_optional(m, "initial_error", "", _nonneg, 0.0),
+        initial_error=_optional(m, "initial_error", "", _in(R.INITIAL_ERROR), 0.0),
         requirements=_optional(m, "requirements", "", _requirements, Requirements()),
         simulation=_optional(m, "simulation", "", _simulation, SimulationSpec()),
     )

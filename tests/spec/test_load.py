@@ -225,11 +225,12 @@ def test_com_forms() -> None:
 
 
 decimal_text = st.decimals(
-    min_value=-1000, max_value=1000, places=6, allow_nan=False, allow_infinity=False
+    min_value=-10, max_value=10, places=6, allow_nan=False, allow_infinity=False
 ).map(str)
 
 
-@given(nominal=decimal_text, rel=decimal_text.filter(lambda t: Fraction(t) >= 0))
+# within the accepted range of a centre of mass (|x| <= 100 m): 10 * (1 + 9) at most
+@given(nominal=decimal_text, rel=decimal_text.filter(lambda t: 0 <= Fraction(t) <= 9))
 def test_rel_and_abs_are_exact_for_any_decimal(nominal: str, rel: str) -> None:
     n, r = exact(nominal), exact(rel)
     spec = parse_spec(VALID.replace("com: 0.5,", f"com: {{nominal: {nominal}, rel: {rel}}},"))
@@ -570,7 +571,7 @@ def test_error_shows_the_value_as_written() -> None:
         parse_spec(VALID.replace("mass: 1.0,", "mass: -0.25,"), "arm.yaml")
     error = info.value
     assert error.value == -0.25 and type(error.value) is float
-    assert str(error) == "arm.yaml: robot.links[0].mass: expected a non-negative number (got -0.25)"
+    assert str(error) == "arm.yaml: robot.links[0].mass: expected a non-negative number in [0, 10000] kg (got -0.25)"
 
 
 # -- unknown keys --------------------------------------------------------------------------------------------

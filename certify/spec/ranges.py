@@ -1,0 +1,115 @@
+"""The magnitudes a spec may give, per quantity: physically meaningful, and safe for every later stage.
+
+Why ranges at all: a number the validator accepts must never break a later stage. A gravity of 1e200 made
+g_u overflow to inf and a Theorem "hold" on -inf (MATH.md section 8.5); a gain of 1e300 or a frequency of
+1e200 crashed the synthesis or hung the simulation. Each range below is wide enough for any manipulator on
+Earth or in a test rig, and narrow enough that every product the proof forms (masses x lengths^2 x 7 links,
+gains squared, velocities squared) stays many orders of magnitude below the largest double.
+
+The ends are exact rationals; a value is compared with them exactly (the decimal the user wrote).
+`docs/spec-ranges.md` lists the same table for users (tests/spec/test_ranges.py keeps them in step).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+__all__ = [
+    "Range", "GRAVITY", "LENGTH", "MASS", "COM", "INERTIA", "VISCOUS", "COULOMB", "DISTURBANCE", "ANGLE",
+    "PHASE", "OMEGA", "DURATION", "VELOCITY", "ACCELERATION", "ALPHA", "GAIN", "GAIN_MIN_EIGENVALUE",
+    "GAIN_LIMIT", "TORQUE", "INITIAL_ERROR", "TRACKING_ERROR", "SIM_DURATION", "SIM_RUNS", "SIM_WORK",
+    "SEED_MAX", "NAME_MAX", "DESCRIPTION_MAX", "TABLE",
+]
+
+
+def _g(x: Fraction) -> str:
+    """An end as the user would write it: 0.001, 100, 1e+06."""
+    return f"{float(x):g}"
+
+
+@dataclass(frozen=True)
+class Range:
+    """``lo <= x <= hi`` (``lo < x`` when ``open_lo``), in ``unit``."""
+
+    lo: Fraction
+    hi: Fraction
+    unit: str = ""
+    open_lo: bool = False
+
+    def __contains__(self, x: Fraction) -> bool:
+        return (self.lo < x if self.open_lo else self.lo <= x) and x <= self.hi
+
+    @property
+    def kind(self) -> str:
+        """How the number is described in an error: positive, non-negative, or any sign."""
+        if self.lo > 0 or (self.lo == 0 and self.open_lo):
+            return "a positive number"
+        if self.lo == 0:
+            return "a non-negative number"
+        return "a number"
+
+    def __str__(self) -> str:
+        unit = f" {self.unit}" if self.unit else ""
+        if self.lo == -self.hi:
+            return f"|x| <= {_g(self.hi)}{unit}"
+        left = "(" if self.open_lo else "["
+        return f"{left}{_g(self.lo)}, {_g(self.hi)}]{unit}"
+
+
+def _r(lo: float | str, hi: float | str, unit: str = "", open_lo: bool = False) -> Range:
+    return Range(Fraction(str(lo)), Fraction(str(hi)), unit, open_lo)
+
+
+GRAVITY = _r(0, 100, "m/s^2")  # ten times Earth's: any test rig
+LENGTH = _r("1e-6", 100, "m")
+MASS = _r(0, "1e4", "kg")  # per link or payload; the heaviest industrial arms weigh a few tonnes in all
+COM = _r(-100, 100, "m")
+INERTIA = _r(0, "1e7", "kg m^2")  # 1e4 kg spread over 100 m is ~1e7
+VISCOUS = _r(0, "1e6", "N m s/rad")
+COULOMB = _r(0, "1e7", "N m")
+DISTURBANCE = _r(0, "1e7", "N m")
+ANGLE = _r(-100, 100, "rad")  # joint limits, amplitudes, offsets, start and goal: 16 turns either way
+PHASE = _r(-1000, 1000, "rad")
+OMEGA = _r(0, 1000, "rad/s", open_lo=True)  # 159 Hz, beyond any arm's bandwidth (0 where the amplitude is 0)
+DURATION = _r("0.001", 86400, "s")  # a point-to-point move: a millisecond to a day
+VELOCITY = _r(0, "1e4", "rad/s")
+ACCELERATION = _r(0, "1e6", "rad/s^2")
+ALPHA = _r("1e-4", "1e4", "1/s")
+GAIN = _r("-1e8", "1e8")  # entries of Kp (N m/rad) and Kv (N m s/rad)
+GAIN_MIN_EIGENVALUE = Fraction("1e-6")  # Kp, Kv must be at least this positive definite
+GAIN_LIMIT = _r("1e-6", "1e8")  # kp_max, kv_max
+TORQUE = _r("1e-6", "1e8", "N m")
+INITIAL_ERROR = _r(0, 100)  # ||y(0)||, y = [E; S]
+TRACKING_ERROR = _r(0, 100, "rad", open_lo=True)
+SIM_DURATION = _r("0.001", 600, "s")
+SIM_RUNS = (1, 4096)
+SIM_WORK = 20_000  # runs x duration, simulated seconds: about ten minutes of campaign on two cores
+SEED_MAX = 2**32 - 1
+NAME_MAX = 64  # a folder name under reports/
+DESCRIPTION_MAX = 4096
+
+# (key path pattern, range) for the documentation table
+TABLE: tuple[tuple[str, Range], ...] = (
+    ("robot.gravity", GRAVITY),
+    ("robot.links[i].length", LENGTH),
+    ("robot.links[i].mass, robot.payload.mass", MASS),
+    ("robot.links[i].com (and com.x, com.y)", COM),
+    ("robot.links[i].inertia", INERTIA),
+    ("robot.friction.viscous[i]", VISCOUS),
+    ("robot.friction.coulomb[i]", COULOMB),
+    ("robot.friction.disturbance", DISTURBANCE),
+    ("robot.joint_limits, trajectory amplitude/offset/start/goal/position", ANGLE),
+    ("trajectory.phase[i]", PHASE),
+    ("trajectory.omega[i]", OMEGA),
+    ("trajectory.duration (point-to-point)", DURATION),
+    ("trajectory.velocity (bounds)", VELOCITY),
+    ("trajectory.acceleration (bounds)", ACCELERATION),
+    ("controller.alpha, controller.alpha_range", ALPHA),
+    ("controller.Kp, controller.Kv entries", GAIN),
+    ("controller.limits.kp_max, kv_max", GAIN_LIMIT),
+    ("controller.limits.torque[i]", TORQUE),
+    ("initial_error", INITIAL_ERROR),
+    ("requirements.tracking_error", TRACKING_ERROR),
+    ("simulation.duration", SIM_DURATION),
+)
