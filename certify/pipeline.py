@@ -6,6 +6,7 @@ passes in.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -73,9 +74,8 @@ def _requirements(spec: Spec, t1: Theorem1 | None, t2: Theorem2 | None) -> tuple
     req = spec.requirements
     if req.tracking_error is not None:
         achieved = t1.ultimate_bound_E if t1 is not None and t1.certifies else None
-        out.append(
-            Requirement("tracking_error", req.tracking_error, achieved, achieved is not None and achieved <= req.tracking_error)
-        )
+        met = achieved is not None and math.isfinite(achieved) and achieved <= req.tracking_error
+        out.append(Requirement("tracking_error", req.tracking_error, achieved, met))
     if req.asymptotic is not None:
         achieved = bool(t2 is not None and t2.holds)
         out.append(Requirement("asymptotic", req.asymptotic, achieved, achieved or not req.asymptotic))

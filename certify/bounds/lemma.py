@@ -6,7 +6,10 @@ values and the exact binary values of the gains; the eigenvalues of the gains ar
 lambda_L, rho, r2, regions), upper ends of everything that must be small (xi0, xi2, lambda_U, r1, ultimate
 bounds, envelopes, torques). A proof then only compares these floats.
 
-Infinity (no joint limits: radius = inf; xi2 = 0: r2 = inf) is handled outside the intervals.
+Infinity (no joint limits: radius = inf; xi2 = 0: r2 = inf) is handled outside the intervals. Any other
+non-finite number (an overflow: a gravity of 1e200 once turned xi0 and r1 into -inf and a Theorem "held";
+MATH.md section 8.5) decides nothing: `ultimate` and `asymptotic`, where the Theorems' verdicts are made,
+first ask `_not_finite` about every number they compare and answer "not proven" with its name.
 """
 
 from __future__ import annotations
@@ -33,6 +36,19 @@ __all__ = [
 ]
 
 INF = float("inf")
+
+
+def _not_finite(**values: float | None) -> str | None:
+    """The name of the first of ``values`` that is not a finite number, or None when all are."""
+    for name, x in values.items():
+        if x is None or not math.isfinite(x):
+            return name
+    return None
+
+
+def _overflow(name: str, values: dict[str, float | None]) -> str:
+    return (f"not proven: {name} = {values[name]!r} is not a finite number (an overflow or an undefined "
+            "result), and no inequality of the proof is decided on one")
 
 
 def _iv(x: float) -> ival.Interval:
@@ -173,6 +189,13 @@ def _level_max(lam_L: float, r_lo: float, kp_min: float, radius: float) -> float
 def ultimate(lem: Lemma, radius: float, m1: float, initial_error: float) -> Ultimate:
     """Theorem 1's certificate from the Lemma (MATH.md section 3)."""
     none = Ultimate(False, (), None, None, None, None, None, None, None, None, None, None, False)
+    inputs = {"xi0": lem.xi0, "xi1": lem.xi1, "xi2": lem.xi2, "s3": lem.s3, "lambda2": lem.lambda2,
+              "lambda_L": lem.lambda_L, "lambda_U": lem.lambda_U, "rho": lem.rho, "lambda_min(Kp)": lem.kp_min,
+              "lambda_max(Kp)": lem.kp_max, "m1": m1, "initial_error": initial_error,
+              **{k: getattr(lem.betas, k) for k in ("beta0", "beta1", "beta2", "beta3", "beta4")}}
+    bad = _not_finite(**inputs)
+    if bad is not None:
+        return _with(none, _overflow(bad, inputs))
     if not lem.xi1 > 0:
         return _with(none, f"xi1 = {lem.xi1:.6g} <= 0: the gains do not dominate the uncertainty")
     if not (lem.lambda_L > 0 and lem.kp_min > 0):
@@ -195,6 +218,16 @@ def ultimate(lem: Lemma, radius: float, m1: float, initial_error: float) -> Ulti
     lam_U, lam_L, kp_min = _iv(lem.lambda_U), _iv(lem.lambda_L), _iv(lem.kp_min)
     level_max = _level_max(lem.lambda_L, r2_lo, lem.kp_min, radius)
     ultimate_level = (lam_U * ival.sqr(_iv(r1_hi))).sup
+    # r2 is infinite only when xi2 = 0, the largest level only when r2 and the joint box both are; anything
+    # else that is not finite is an overflow and proves nothing
+    derived = {"r1": r1_hi, "V* of the ultimate set": ultimate_level}
+    if lem.xi2 != 0.0:
+        derived["r2"] = r2_lo
+    if r2_lo != INF or radius != INF:
+        derived["the largest certified level"] = level_max
+    bad = _not_finite(**derived)
+    if bad is not None or not r1_hi >= 0:
+        return _with(none, _overflow(bad, derived) if bad else f"not proven: r1 = {r1_hi!r} < 0")
     reasons: list[str] = []
     holds = ultimate_level < level_max
     if not holds:
@@ -211,6 +244,12 @@ def ultimate(lem: Lemma, radius: float, m1: float, initial_error: float) -> Ulti
     env_E = ival.sqrt(2.0 * level / kp_min).sup
     env_S = ival.sqrt(2.0 * level / _iv(m1)).sup if m1 > 0 else INF
     covered = holds and level.sup < level_max
+    results = {"the ultimate bound on ||y||": ult_y, "the ultimate bound on ||E||": ult_E,
+               "the envelope on ||y||": env_y, "the envelope on ||E||": env_E, "the envelope on ||S||": env_S,
+               "the invariant level": level.sup}
+    bad = _not_finite(**results)
+    if bad is not None:
+        return _with(none, _overflow(bad, results))
     if holds and not covered:
         reasons.append(f"initial_error {initial_error:g} is not inside the region of attraction {region:.6g}")
     return Ultimate(
@@ -249,6 +288,7 @@ class Asymptotic:
     rest_level: float | None
     region_y: float | None
     caught: bool
+    reason: str = ""  # why not stable, naming the real cause
 
 
 def asymptotic(constants: Constants, lem: Lemma, rest_radius: float, level: float | None) -> Asymptotic:
@@ -258,12 +298,32 @@ def asymptotic(constants: Constants, lem: Lemma, rest_radius: float, level: floa
     ka = ival.sqrt(1.0 + a * a)
     xi1 = _iv(lem.s3) - _iv(lem.lambda2) * c["m3"] - c["L_g"]
     xi2 = c["c_u"] * ka + c["c_u_prime"] * ka * ka
-    stable = xi1.inf > 0 and lem.lambda_L > 0 and lem.kp_min > 0
-    if not stable:
-        return Asymptotic(xi1.inf, xi2.sup, False, None, None, False)
+    inputs = {"xi1*": xi1.inf, "xi2*": xi2.sup, "lambda_L": lem.lambda_L, "lambda_U": lem.lambda_U,
+              "lambda_min(Kp)": lem.kp_min, "m1": constants.m1.bound}
+    bad = _not_finite(**inputs)
+    why = ""
+    if bad is not None:
+        why = _overflow(bad, inputs)
+    elif not lem.lambda_L > 0:
+        why = (f"lambda_L = {lem.lambda_L:.6g} <= 0: V* is not proven positive definite (the lower bound on "
+               f"m1 = inf lambda_min(M) is {constants.m1.bound:.3g})")
+    elif not lem.kp_min > 0:
+        why = "lambda_min(Kp) is not proven > 0, so V* is not proven positive definite"
+    elif not xi1.inf > 0:
+        why = f"xi1* = {xi1.inf:.6g} <= 0: the gains do not dominate at rest"
+    if why:
+        return Asymptotic(xi1.inf, xi2.sup, False, None, None, False, why)
     r_lo = INF if xi2.sup == 0 else (xi1 / _iv(xi2.sup)).inf
     rest_level = _level_max(lem.lambda_L, r_lo, lem.kp_min, rest_radius)
     region = INF if rest_level == INF else ival.sqrt(_iv(rest_level) / _iv(lem.lambda_U)).inf
+    derived = {"the basin at rest": region} if (r_lo != INF or rest_radius != INF) else {}
+    if xi2.sup != 0:
+        derived["xi1*/xi2*"] = r_lo
+    if level is not None:
+        derived["Theorem 1's invariant level"] = level
+    bad = _not_finite(**derived)
+    if bad is not None:
+        return Asymptotic(xi1.inf, xi2.sup, False, None, None, False, _overflow(bad, derived))
     caught = level is not None and level < rest_level
     return Asymptotic(xi1.inf, xi2.sup, True, rest_level, region, caught)
 

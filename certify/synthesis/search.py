@@ -98,7 +98,7 @@ def evaluate_design(
         s = ult.envelope_S if ult.envelope_S is not None else math.inf
         if math.isfinite(e) and math.isfinite(s):
             tb = torque_bound(constants, alpha, Kp, Kv, e, s)
-            within = bool(np.all(tb <= np.array(limits.torque)))
+            within = bool(np.all(np.isfinite(tb)) and np.all(tb <= np.array(limits.torque)))
         else:
             tb, within = np.full(len(Kp), math.inf), False
         torque = TorqueCheck(tuple(limits.torque), tuple(float(x) for x in tb), e, s, within)

@@ -67,7 +67,7 @@ def theorem2(spec: Spec, trajectory: DesiredTrajectory, constants: Constants, de
     a = asymptotic(constants, design.lemma, constants.rest_radius, design.ultimate.level)
     why = []
     if not a.stable:
-        why.append(f"xi1* = {a.xi1:.6g} <= 0: the gains do not dominate at rest")
+        why.append(a.reason)
     elif not design.ultimate.holds:
         why.append("Theorem 1 does not hold, so the state is not known to be caught when the motion stops")
     elif not a.caught:
