@@ -1,10 +1,15 @@
 """report.md from certificate.json's data (the report never looks inside the pipeline's objects).
 
 GitHub-flavoured Markdown, fit for a pull-request comment: verdict first, then the constants, the Lemma and
-the theorems with numbers, the synthesis and the baseline of [6].
+the theorems with numbers, the synthesis and the baseline of [6]. Every string from the certificate goes
+through certify.report.text (user text is escaped or fenced, control characters neutralised), so it cannot
+change the document's structure; only the tool's own markup is left as written.
 """
 
 from __future__ import annotations
+
+from .text import md_code, md_inline, md_paragraphs
+from .text import row as _row
 
 __all__ = ["render_markdown", "render_summary"]
 
@@ -17,11 +22,6 @@ def _f(x, digits: int = 4) -> str:
     if isinstance(x, (int, float)):
         return f"{x:.{digits}g}"
     return str(x)
-
-
-def _row(*cells) -> str:
-    """One GFM table row; pipes inside a cell (norms, absolute values) are escaped."""
-    return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
 
 
 def _matrix(K) -> str:
@@ -60,10 +60,14 @@ def _gap(c: dict, lower: bool = False) -> str:
     return f"{(1 - b / s if lower else b / s - 1) * 100:.2g} %"
 
 
+def _verdict(cert: dict) -> str:
+    return md_inline(VERDICT_WORDS.get(cert["verdict"], cert["verdict"]))
+
+
 def render_summary(cert: dict) -> str:
     """The short form for a CI log or a pull-request comment: verdict, requirements, the key numbers."""
     t1, t2, b = cert.get("theorem1") or {}, cert.get("theorem2") or {}, cert["baseline"]
-    L = [f"**certify {cert['name']}: {VERDICT_WORDS.get(cert['verdict'], cert['verdict'])}** — {cert['reason']}", ""]
+    L = [f"**certify {md_inline(cert['name'])}: {_verdict(cert)}** — {md_inline(cert['reason'])}", ""]
     L.append(_row("quantity", "value"))
     L.append("|---|---|")
     L.append(_row("ultimate bound on ||E|| (rad)", _f(t1.get("ultimate_bound_E"))))
@@ -83,10 +87,11 @@ def render_markdown(cert: dict) -> str:
     L: list[str] = []
     t1, t2, base = cert.get("theorem1"), cert.get("theorem2"), cert["baseline"]
     ctrl = cert.get("controller")
-    L.append(f"# certify: {cert['name']}")
-    if cert.get("description"):
-        L.append(f"\n{cert['description']}")
-    L.append(f"\n**Verdict: {VERDICT_WORDS.get(cert['verdict'], cert['verdict'])}** — {cert['reason']}")
+    L.append(f"# certify: {md_inline(cert['name'])}")
+    description = md_paragraphs(cert.get("description") or "")
+    if description:
+        L.append(f"\n{description}")
+    L.append(f"\n**Verdict: {_verdict(cert)}** — {md_inline(cert['reason'])}")
     if cert["verdict"] == "estimated":
         L.append(
             "\n> The constants below are the best values seen by sampling, not rigorous enclosures. The theorem "
@@ -101,12 +106,12 @@ def render_markdown(cert: dict) -> str:
     if ctrl is None:
         L.append("\nNo gains: synthesis found no design within the limits.")
     else:
-        L.append(f"\n- source: {ctrl['source']}\n- alpha = {_f(ctrl['alpha'], 6)}")
+        L.append(f"\n- source: {md_inline(ctrl['source'])}\n- alpha = {_f(ctrl['alpha'], 6)}")
         L.append(f"- Kp = {_matrix(ctrl['Kp'])}\n- Kv = {_matrix(ctrl['Kv'])}")
 
     L.append("\n## Uncertain parameters\n\n| parameter | nominal (controller) | range (true robot) |\n|---|---|---|")
     for name, p in cert["operating_set"]["parameters"].items():
-        L.append(_row(f"`{name}`", _f(p["nominal"], 6), f"[{_f(p['lo'], 6)}, {_f(p['hi'], 6)}]"))
+        L.append(_row(md_code(name), _f(p["nominal"], 6), f"[{_f(p['lo'], 6)}, {_f(p['hi'], 6)}]"))
     r = cert["operating_set"]["joint_limit_radius_E"]
     L.append(
         "\nJoint angles range over "
@@ -158,7 +163,7 @@ def render_markdown(cert: dict) -> str:
                 + ", ".join(f"|T{i + 1}| <= {_f(b)} (limit {_f(lim)})" for i, (b, lim) in enumerate(zip(tq["bound"], tq["limits"])))
             )
         for reason in t1["reasons"]:
-            L.append(f"- note: {reason}")
+            L.append(f"- note: {md_inline(reason)}")
 
     if t2 is not None:
         L.append("\n## Theorem 2 (asymptotic stability)")
@@ -175,47 +180,47 @@ def render_markdown(cert: dict) -> str:
                 f"caught when the motion stops: {_f(t2['caught'])}\n- **holds: {_f(t2['holds'])}**"
             )
             for reason in t2["reasons"]:
-                L.append(f"- note: {reason}")
+                L.append(f"- note: {md_inline(reason)}")
 
     syn = cert.get("synthesis")
     if syn is not None:
         L.append("\n## Synthesis")
-        L.append(f"\nObjective: {syn['objective']}. {len(syn['alpha_search'])} values of alpha tried.")
+        L.append(f"\nObjective: {md_inline(syn['objective'])}. {len(syn['alpha_search'])} values of alpha tried.")
         rc = syn.get("recheck")
         if rc:
             L.append(
-                f"\nIndependent re-check ({rc['method']}): lambda_min(Kp) >= {_f(rc['Kp_lambda_min'], 8)}, "
+                f"\nIndependent re-check ({md_inline(rc['method'])}): lambda_min(Kp) >= {_f(rc['Kp_lambda_min'], 8)}, "
                 f"lambda_min(Kv) >= {_f(rc['Kv_lambda_min'], 8)}, kp_max - lambda_max(Kp) >= "
                 f"{_f(rc['kp_limit_margin'], 3)}, kv_max - lambda_max(Kv) >= {_f(rc['kv_limit_margin'], 3)}; "
                 f"s3 verified {_f(rc['s3_verified'], 8)} (solver: {_f(rc['s3_solver'], 8)}); passed: {_f(rc['passed'])}"
             )
 
     L.append("\n## Against the original paper [6]")
-    L.append(f"\n[6]'s restrictions: {base['restrictions']}.\n")
+    L.append(f"\n[6]'s restrictions: {md_inline(base['restrictions'])}.\n")
     L.append("| | addendum (this design) | [6] |\n|---|---|---|")
     L.append(_row("alpha", _f(ctrl["alpha"] if ctrl else None), _f(base.get("alpha"))))
     L.append(_row("xi1", _f(t1["xi1"] if t1 else None), _f(base.get("xi1"))))
     L.append(_row("ultimate bound on ||E||", _f(t1["ultimate_bound_E"] if t1 else None), _f(base.get("ultimate_bound_E"))))
     L.append(_row("region of attraction ||y(0)||", _f(t1["region_of_attraction_y"] if t1 else None),
                   _f(base.get("region_of_attraction_y"))))
-    L.append("\n" + _gain_sentence(t1, base))
+    L.append("\n" + _gain_sentence(t1, base, md_inline))
 
     sim = cert["simulation"]
     L.append("\n## Simulation")
     if not sim["runs"]:
-        L.append(f"\nNo campaign: {sim.get('note', '')}.")
+        L.append(f"\nNo campaign: {md_inline(sim.get('note') or '')}.")
     else:
         w = sim["worst_case"]
         L.append(
-            f"\n{sim['runs']} closed-loop runs on an independent plant ({sim['plant']}), parameters at the vertices "
+            f"\n{sim['runs']} closed-loop runs on an independent plant ({md_inline(sim['plant'])}), parameters at the vertices "
             "and inside the box, initial errors at 0 and on the sphere ||y(0)|| = initial_error, Coulomb friction "
             "and disturbance pushing along S, then a seeded adversarial search (an evolution strategy on "
             "max ||y(t)|| / envelope and on max ||E(t)|| from y(0) = 0, from the worst runs)."
         )
         L.append(f"\n- **confirmed: {_f(sim['confirmed'])}**" + ("" if sim["confirmed"] else " — SOUNDNESS FAILURE"))
         for v in sim["violations"][:5]:
-            L.append(f"- violation in {v['run']}: {v['what']}")
-        L.append(f"- closest approach to the envelope: max ||y(t)|| / envelope = {_f(w['max_y_over_envelope'])} ({w['run']})")
+            L.append(f"- violation in {md_inline(v['run'])}: {md_inline(v['what'])}")
+        L.append(f"- closest approach to the envelope: max ||y(t)|| / envelope = {_f(w['max_y_over_envelope'])} ({md_inline(w['run'])})")
         L.append(
             f"- worst ||E|| from y(0) = 0: {_f(sim['worst_E_from_rest'])} rad against the certified "
             f"{_f(t1['ultimate_bound_E'] if t1 else None)} rad: conservatism ratio {_f(sim['conservatism_ratio'])}"
@@ -229,23 +234,25 @@ def render_markdown(cert: dict) -> str:
         if tq:
             L.append(f"- largest torque seen: {tq}")
         L.append(
-            f"- recording: `{sim['recording']}` (rerun {sim['rerun_version']}); open it with "
-            f"`rerun {sim['recording']}`"
+            f"- recording: {md_code(sim['recording'])} (rerun {md_inline(sim['rerun_version'])}); open it with "
+            f"{md_code('rerun ' + sim['recording'])}"
         )
     L.append(
-        f"\n## Reproducibility\n\n- spec: `{cert['spec_file']}` (sha256 `{cert['spec_sha256'][:16]}…`)\n"
-        f"- command: `{cert.get('command') or '—'}`\n"
-        f"- certify {cert['tool_version']}; mode: {cert['mode']}\n- "
-        + ", ".join(f"{k} {v}" for k, v in cert["versions"].items())
+        f"\n## Reproducibility\n\n- spec: {md_code(cert['spec_file'])} "
+        f"(sha256 {md_code(cert['spec_sha256'][:16] + '…')})\n"
+        f"- command: {md_code(cert.get('command') or '—')}\n"
+        f"- certify {md_inline(cert['tool_version'])}; mode: {md_inline(cert['mode'])}\n- "
+        + ", ".join(md_inline(f"{k} {v}") for k, v in cert["versions"].items())
     )
     return "\n".join(L) + "\n"
 
 
-def _gain_sentence(t1: dict | None, base: dict) -> str:
+def _gain_sentence(t1: dict | None, base: dict, esc=str) -> str:
+    """The comparison with [6] in one sentence; ``esc`` escapes the embedded reason for the report's format."""
     if t1 is None or t1["xi1"] is None:
         return "No design here, so no comparison."
     if base.get("xi1") is None:
-        return f"[6]'s restrictions admit no design here ({base.get('reason', '')}); the addendum's freedom gives one."
+        return f"[6]'s restrictions admit no design here ({esc(base.get('reason') or '')}); the addendum's freedom gives one."
     ratio = t1["xi1"] / base["xi1"] if base["xi1"] > 0 else float("inf")
     if ratio <= 1.0 + 1e-6:
         return (
