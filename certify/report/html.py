@@ -1,30 +1,46 @@
 """report.html: one self-contained file (inline CSS and SVG, no script, no external request).
 
 The report's data (numbers and pre-rendered SVG plots) is built apart from rendering it; rendering is a
-Jinja2 template with autoescape on, so every user string (names, descriptions, key paths) is escaped.
+Jinja2 template with autoescape on, so every user string (names, descriptions, key paths) is escaped, and
+every value printed passes through certify.report.text.clean first (no control or bidi character). User text
+appears only in element content, never in a script, a style or an attribute; the only ``|safe`` values are
+the SVG plots, whose labels svg.py escapes (and cleans) itself.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
 import jinja2
 import numpy as np
+from markupsafe import Markup
 
 from .markdown import CONSTANT_ROWS, VERDICT_WORDS, _gain_sentence, _gap
 from .svg import Series, arm_picture, line_plot
+from .text import clean
 
 __all__ = ["html_data", "render_html"]
 
 
+def _finalize(value: Any) -> Any:
+    """Every ``{{ value }}`` printed: strings cleaned of control and bidi characters, then autoescaped."""
+    if isinstance(value, Markup):  # a |safe SVG plot: built and escaped by svg.py
+        return value
+    return clean(value) if isinstance(value, str) else value
+
+
+@functools.cache
 def _env() -> jinja2.Environment:
+    """Built once (compiling the template costs more than rendering it); rendering does not change it."""
     env = jinja2.Environment(
         loader=jinja2.PackageLoader("certify.report", "templates"),
         autoescape=True,
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
+        finalize=_finalize,
     )
     env.filters["num"] = lambda x, d=4: "—" if x is None else ("yes" if x is True else "no" if x is False else f"{x:.{d}g}")
     return env

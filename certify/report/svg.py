@@ -1,6 +1,7 @@
 """Small, dependency-free SVG line plots for the self-contained HTML report (no scripts, no external files).
 
-Every string that reaches the SVG is escaped; numbers are formatted, never interpolated raw.
+Every string that reaches the SVG is cleaned of control characters and escaped (`_esc`); numbers are
+formatted, never interpolated raw.
 """
 
 from __future__ import annotations
@@ -8,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from html import escape
+
+from .text import clean
 
 __all__ = ["Series", "line_plot", "arm_picture"]
 
@@ -51,6 +54,11 @@ class _Axis:
         return [start + k * step for k in range(int((self.hi - start) / step) + 1)]
 
 
+def _esc(s: str) -> str:
+    """Text for an SVG element or a quoted attribute."""
+    return escape(clean(s), quote=True)
+
+
 def _fmt(v: float) -> str:
     return f"{v:.3g}"
 
@@ -89,13 +97,13 @@ def line_plot(
     py = lambda v: Y.map(v, height - B, T)  # noqa: E731
     out = [
         f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width} {height}" width="{width}" height="{height}" '
-        f'role="img" aria-label="{escape(title)}" class="plot">',
-        f'<title>{escape(title)}</title>',
+        f'role="img" aria-label="{_esc(title)}" class="plot">',
+        f'<title>{_esc(title)}</title>',
         f'<rect x="{L}" y="{T}" width="{width - L - R}" height="{height - T - B}" fill="#fff" stroke="#999"/>',
-        f'<text x="{width / 2}" y="16" text-anchor="middle" font-size="13" font-weight="bold">{escape(title)}</text>',
-        f'<text x="{width / 2}" y="{height - 8}" text-anchor="middle" font-size="12">{escape(xlabel)}</text>',
+        f'<text x="{width / 2}" y="16" text-anchor="middle" font-size="13" font-weight="bold">{_esc(title)}</text>',
+        f'<text x="{width / 2}" y="{height - 8}" text-anchor="middle" font-size="12">{_esc(xlabel)}</text>',
         f'<text x="14" y="{height / 2}" text-anchor="middle" font-size="12" transform="rotate(-90 14 {height / 2})">'
-        f"{escape(ylabel)}</text>",
+        f"{_esc(ylabel)}</text>",
     ]
     for t in X.ticks():
         x = px(t)
@@ -120,12 +128,12 @@ def line_plot(
         dash = ' stroke-dasharray="6,4"' if s.dashed else ""
         out.append(f'<line x1="{width - R - 150}" y1="{ly - 4}" x2="{width - R - 130}" y2="{ly - 4}" stroke="{color}"'
                    f'{dash} stroke-width="2"/>')
-        out.append(f'<text x="{width - R - 126}" y="{ly}" font-size="11">{escape(s.label)}</text>')
+        out.append(f'<text x="{width - R - 126}" y="{ly}" font-size="11">{_esc(s.label)}</text>')
     for v, label in hlines:
         if math.isfinite(v) and (v > 0 or not logy):
             y = py(v)
             out.append(f'<line x1="{L}" y1="{y:.1f}" x2="{width - R}" y2="{y:.1f}" stroke="#555" stroke-dasharray="2,3"/>')
-            out.append(f'<text x="{L + 4}" y="{y - 3:.1f}" font-size="10" fill="#333">{escape(label)}</text>')
+            out.append(f'<text x="{L + 4}" y="{y - 3:.1f}" font-size="10" fill="#333">{_esc(label)}</text>')
     out.append("</svg>")
     return "\n".join(out)
 
@@ -140,8 +148,8 @@ def arm_picture(points: list[tuple[float, float]], *, title: str, size: int = 30
     P = [(c + x * sc, c - y * sc) for x, y in points]
     out = [
         f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {size} {size}" width="{size}" height="{size}" role="img" '
-        f'aria-label="{escape(title)}" class="plot">',
-        f"<title>{escape(title)}</title>",
+        f'aria-label="{_esc(title)}" class="plot">',
+        f"<title>{_esc(title)}</title>",
         f'<rect x="0" y="0" width="{size}" height="{size}" fill="#fff" stroke="#999"/>',
         f'<line x1="0" y1="{c}" x2="{size}" y2="{c}" stroke="#ddd"/><line x1="{c}" y1="0" x2="{c}" y2="{size}" stroke="#ddd"/>',
         '<polyline fill="none" stroke="#1f77b4" stroke-width="6" stroke-linecap="round" points="'
@@ -151,5 +159,5 @@ def arm_picture(points: list[tuple[float, float]], *, title: str, size: int = 30
         out.append(f'<circle cx="{a:.1f}" cy="{b:.1f}" r="5" fill="#fff" stroke="#333" stroke-width="2"/>')
     a, b = P[-1]
     out.append(f'<rect x="{a - 5:.1f}" y="{b - 5:.1f}" width="10" height="10" fill="#d62728"/>')
-    out.append(f'<text x="8" y="16" font-size="12">{escape(title)}</text></svg>')
+    out.append(f'<text x="8" y="16" font-size="12">{_esc(title)}</text></svg>')
     return "\n".join(out)
