@@ -19,12 +19,11 @@ from html.parser import HTMLParser
 from pathlib import Path
 from urllib.parse import unquote
 
+import cmarkgfm  # a test extra: missing, this test errors instead of passing unseen
 import pytest
+from cmarkgfm.cmark import Options
 
-cmarkgfm = pytest.importorskip("cmarkgfm")
-from cmarkgfm.cmark import Options  # noqa: E402
-
-from certify.report import html_data, render_html, render_markdown, render_summary  # noqa: E402
+from certify.report import html_data, render_html, render_markdown, render_summary
 
 ROOT = Path(__file__).resolve().parents[2]
 CERT = json.loads((ROOT / "reports" / "planar2-payload" / "certificate.json").read_text())
