@@ -2,9 +2,15 @@
 
     certify SPEC.yaml [--out DIR] [--fast]    prove (synthesizing gains if the spec has none), write DIR
     certify check SPEC.yaml [--out DIR]       CI gate: the spec's own gains and requirements; files only with --out
+    certify replay COUNTEREXAMPLE.json        re-run a simulation that broke a certificate
 
 Exit codes: 0 certified and every requirement met; 1 ran but not certified, only estimated, or a
-requirement not met; 2 invalid or unreadable spec; 3 internal or solver failure (undecided).
+requirement not met; 2 invalid or unreadable spec or arguments; 3 internal or solver failure, or
+interrupted (SIGINT, SIGTERM): the question is undecided.
+
+Order of work: arguments, the spec and the output folder are checked before the pipeline is even imported,
+so a bad input is refused at once (exit 2). Every line printed passes through `_safe`: text from the user
+(paths, keys) cannot move the cursor or recolour the terminal.
 """
 
 from __future__ import annotations
@@ -12,23 +18,48 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import sys
-import tempfile
 import time
+import unicodedata
 from pathlib import Path
 
 from . import __version__
-from .errors import CertifyError, SpecError
+from .errors import CertifyError, SpecError, UsageError
 
 __all__ = ["main"]
 
 EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_SPEC, EXIT_INTERNAL = 0, 1, 2, 3
 
 
+def _safe(text: str) -> str:
+    """``text`` fit for a terminal line: control, format and surrogate characters (ANSI escapes, newlines,
+    bidi overrides, undecodable bytes of a path) shown as ``\\x1b``-style escapes."""
+    out = []
+    for c in text:
+        if unicodedata.category(c) in ("Cc", "Cf", "Cs", "Zl", "Zp"):
+            o = ord(c)
+            out.append(f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}")
+        else:
+            out.append(c)
+    return "".join(out)
+
+
+def _print(text: str = "", stream=None) -> None:
+    """Print ``text``, each of its lines made safe (`_safe`)."""
+    stream = stream or sys.stdout
+    stream.write("\n".join(_safe(line) for line in text.split("\n")) + "\n")
+    stream.flush()
+
+
+def _err(text: str) -> None:
+    _print(text, sys.stderr)
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # usage errors are exit 2 like a bad spec, with no traceback
-        self.print_usage(sys.stderr)
-        print(f"certify: error: {message}", file=sys.stderr)
+        _err(self.format_usage().rstrip("\n"))
+        _err(f"certify: error: {message}")
         raise SystemExit(EXIT_SPEC)
 
 
@@ -48,9 +79,10 @@ def _parser(check: bool) -> argparse.ArgumentParser:
     p.add_argument("--fast", action="store_true", help="sampled constants with a small budget: an estimate, never a proof")
     p.add_argument("--tol", type=_open_unit, default=0.01, metavar="T",
                    help="branch and bound stops when bound/sampled - 1 <= T for every constant (default 0.01)")
-    p.add_argument("--budget", type=_positive, default=45.0, metavar="S",
-                   help="seconds of branch and bound per constant at most (default 45); the bound is valid "
-                        "either way, the report shows the gap reached")
+    p.add_argument("--budget", type=_boxes, default=None, metavar="N",
+                   help=f"boxes of branch and bound per constant at most (default {_default_boxes()}): work, not "
+                        "time, so the certificate does not depend on the machine's load; the bound is valid either "
+                        "way, the report shows the gap reached")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     p.add_argument("--summary", action="store_true",
                    help="print a short Markdown summary (for a CI log or a pull-request comment) instead of the usual lines")
@@ -73,9 +105,26 @@ def _open_unit(text: str) -> float:
     return _number(text, lambda x: 0 < x < 1, "a relative gap with 0 < T < 1 (0.01 is 1 %)")
 
 
-def _positive(text: str) -> float:
-    """--budget: seconds, > 0."""
-    return _number(text, lambda x: x > 0, "a number of seconds > 0")
+_MAX_BOXES = 10**9
+
+
+def _boxes(text: str) -> int:
+    """--budget: boxes per constant, an integer >= 1."""
+    try:
+        n = int(text, 10)
+    except ValueError:
+        n = 0
+    if not 1 <= n <= _MAX_BOXES:
+        raise argparse.ArgumentTypeError(
+            f"expected a number of boxes per constant, an integer from 1 to {_MAX_BOXES}, got {text!r} "
+            "(the budget is work, not seconds)"
+        )
+    return n
+
+
+def _default_boxes() -> int:
+    """BBSettings' default, read without importing the bounds package (which loads the interval library)."""
+    return 200_000
 
 
 def _progress(stream):
@@ -91,7 +140,7 @@ def _progress(stream):
             k, total = int(m.group(2)), int(m.group(3))
             width = 30
             bar = "#" * (width * k // max(total, 1))
-            stream.write(f"\r[certify] {m.group(1)}: [{bar:<{width}}] {k}/{total} {m.group(4)}")
+            stream.write("\r" + _safe(f"[certify] {m.group(1)}: [{bar:<{width}}] {k}/{total} {m.group(4)}"))
             state["open"] = k < total
             if not state["open"]:
                 stream.write("\n")
@@ -99,23 +148,10 @@ def _progress(stream):
             if state["open"]:
                 stream.write("\n")
                 state["open"] = False
-            stream.write(f"[certify] {msg}\n")
+            stream.write(_safe(f"[certify] {msg}") + "\n")
         stream.flush()
 
     return say
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    """Write to a temporary file beside ``path`` and rename, so a failed run leaves no half file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _summary(cert: dict) -> list[str]:
@@ -200,6 +236,17 @@ def _replay(argv: list[str]) -> int:
     return EXIT_NOT_CERTIFIED if r.violations else EXIT_OK
 
 
+def _check_gains(spec, command: str) -> None:
+    """`certify check` verifies the spec's own gains (SPEC.md section 3): it never synthesizes."""
+    if not spec.controller.gains_given:
+        raise SpecError(
+            spec.source, "controller.Kp",
+            "certify check verifies the spec's own gains, and this spec gives none: add controller.Kp and "
+            "controller.Kv (and controller.alpha)",
+            hint=f"run `certify {command}` once to synthesize them; certificate.json's 'controller' holds the values",
+        )
+
+
 def _run(argv: list[str]) -> int:
     if argv and argv[0] == "replay":
         return _replay(argv[1:])
@@ -207,75 +254,101 @@ def _run(argv: list[str]) -> int:
     args = _parser(check).parse_args(argv[1:] if check else argv)
     say = (lambda _m: None) if args.quiet else _progress(sys.stderr)
 
-    # imported here so that `certify --help` answers at once
-    from .bounds.rigorous import BBSettings
-    from .certificate import certificate, dumps
-    from .pipeline import run
-    from .report import html_data, render_html, render_markdown, render_summary
+    # Everything the user gave is checked before the pipeline is imported: a bad spec or an unusable --out is
+    # refused at once, not after minutes of computation.
+    from .output import Staging
     from .spec import load_spec
 
     t0 = time.perf_counter()
     spec = load_spec(args.spec)
-    say(f"spec {args.spec}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'")
-    settings = BBSettings(tol=args.tol, max_seconds=args.budget)
-    outcome = run(spec, fast=args.fast, progress=say, settings=settings)
+    if check:
+        _check_gains(spec, args.spec)
+    if args.out is not None:
+        staging = Staging.open(args.out)
+    elif not check:
+        staging = Staging.open(str(Path("reports") / spec.name), option="the default output folder")
+    else:
+        staging = None
+    try:
+        return _prove(argv, args, spec, staging, say, t0)
+    finally:
+        if staging is not None:
+            staging.discard()  # nothing is left of an interrupted or failed run
+
+
+def _prove(argv: list[str], args, spec, staging, say, t0: float) -> int:
     import shlex
 
+    from .bounds.rigorous import BBSettings
+    from .certificate import certificate, dumps
+    from .pipeline import run
+    from .report import html_data, render_html, render_markdown, render_summary
+
+    say(f"spec {args.spec}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'")
+    settings = BBSettings(tol=args.tol) if args.budget is None else BBSettings(tol=args.tol, max_boxes=args.budget)
+    outcome = run(spec, fast=args.fast, progress=say, settings=settings)
     cert = certificate(outcome, command=" ".join(shlex.quote(a) for a in ["certify", *argv]))
-    out_dir = Path(args.out) if args.out else (None if check else Path("reports") / spec.name)
     if outcome.campaign is not None and outcome.campaign.violations:
-        print("certify: SOUNDNESS FAILURE: a simulation broke the certificate; this is a bug in certify. "
-              + "; ".join(f"{r.spec.label}: {v}" for r, v in outcome.campaign.violations[:3]), file=sys.stderr)
-    if out_dir is not None:
+        _err("certify: SOUNDNESS FAILURE: a simulation broke the certificate; this is a bug in certify. "
+             + "; ".join(f"{r.spec.label}: {v}" for r, v in outcome.campaign.violations[:3]))
+    if staging is not None:
         report = render_markdown(cert)
-        _write_atomic(out_dir / "certificate.json", dumps(cert))
-        _write_atomic(out_dir / "report.md", report)
-        _write_atomic(out_dir / "report.html", render_html(html_data(cert, outcome)))
-        written = ["certificate.json", "report.md", "report.html"]
+        staging.write_text("certificate.json", dumps(cert))
+        staging.write_text("report.md", report)
+        staging.write_text("report.html", render_html(html_data(cert, outcome)))
         if outcome.campaign is not None:
             from .simulation.recording import write_recording
 
-            tmp = out_dir / ".simulation.rrd.tmp"
-            write_recording(str(tmp), outcome.campaign, outcome.arm, report)
-            os.replace(tmp, out_dir / "simulation.rrd")
-            written.append("simulation.rrd")
+            write_recording(str(staging.path("simulation.rrd")), outcome.campaign, outcome.arm, report)
             if outcome.campaign.violations:
-                _write_atomic(out_dir / "counterexample.json", dumps(_counterexample(outcome, args.spec)))
-                written.append("counterexample.json")
-                print(f"certify: counterexample saved; replay it with: certify replay {out_dir / 'counterexample.json'}",
-                      file=sys.stderr)
-        say(f"wrote {', '.join(str(out_dir / w) for w in written)}")
+                staging.write_text("counterexample.json", dumps(_counterexample(outcome, args.spec)))
+        written = staging.commit()
+        if "counterexample.json" in staging.written:
+            _err(f"certify: counterexample saved; replay it with: certify replay {staging.target / 'counterexample.json'}")
+        say(f"wrote {', '.join(str(w) for w in written)}")
     if args.summary:
-        print(render_summary(cert), end="")
+        _print(render_summary(cert).rstrip("\n"))
     else:
         for line in _summary(cert):
-            print(line)
+            _print(line)
     say(f"done in {time.perf_counter() - t0:.1f} s")
     return outcome.exit_code
+
+
+def _terminate(signum, frame) -> None:
+    """SIGTERM ends a run as Ctrl-C does: one line, exit 3, nothing half-written."""
+    raise KeyboardInterrupt
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``certify`` console script; returns the exit code."""
     argv = sys.argv[1:] if argv is None else argv
+    import threading
+
+    main_thread = threading.current_thread() is threading.main_thread()  # handlers live in the main thread only
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         return _run(argv)
     except SpecError as exc:
-        print(f"certify: invalid spec: {exc}", file=sys.stderr)
+        _err(f"certify: invalid spec: {exc}")
+        return EXIT_SPEC
+    except UsageError as exc:
+        _err(f"certify: error: {exc}")
         return EXIT_SPEC
     except CertifyError as exc:
-        print(f"certify: {exc.slug}: {exc}", file=sys.stderr)
+        _err(f"certify: {exc.slug}: {exc}")
         return EXIT_INTERNAL
     except KeyboardInterrupt:
-        print("certify: interrupted", file=sys.stderr)
+        _err("certify: interrupted")
         return EXIT_INTERNAL
     except Exception as exc:  # a bug: say so plainly; the traceback only on request
         if os.environ.get("CERTIFY_DEBUG"):
             raise
-        print(
-            f"certify: internal error: {exc.__class__.__name__}: {exc} (set CERTIFY_DEBUG=1 for a traceback)",
-            file=sys.stderr,
-        )
+        _err(f"certify: internal error: {exc.__class__.__name__}: {exc} (set CERTIFY_DEBUG=1 for a traceback)")
         return EXIT_INTERNAL
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

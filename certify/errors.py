@@ -1,12 +1,12 @@
 """One base error with a stable slug, one subclass per stage (STYLE.md, "Errors people can act on").
 
 Only `certify.cli` catches these and maps them to exit codes (SPEC.md section 3):
-`SpecError` -> 2, `SolverFailure` / `InternalError` -> 3.
+`SpecError` and `UsageError` -> 2, `SolverFailure` / `InternalError` -> 3.
 """
 
 from __future__ import annotations
 
-__all__ = ["CertifyError", "SpecError", "SolverFailure", "InternalError"]
+__all__ = ["CertifyError", "SpecError", "UsageError", "SolverFailure", "InternalError"]
 
 
 class CertifyError(Exception):
@@ -47,6 +47,12 @@ class SpecError(CertifyError):
         if self.hint:
             text += f"; {self.hint}"
         return text
+
+
+class UsageError(CertifyError):
+    """The command line asks for something that cannot be done (an unusable --out, check without gains)."""
+
+    slug = "usage-error"
 
 
 class SolverFailure(CertifyError):

@@ -13,6 +13,7 @@ from certify import cli
 from tests.conftest import ROOT
 
 SLOTINE = ROOT / "problems" / "slotine-li-2link.yaml"
+GATED = ROOT / "problems" / "slotine-li-gains.yaml"  # the same arm with its gains in the spec
 
 
 def _certify(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -32,10 +33,27 @@ def test_exit_1_estimated_writes_certificate_and_report(tmp_path):
 
 
 def test_check_writes_no_files_unless_asked(tmp_path):
-    r = _certify("check", str(SLOTINE), "--fast", "--quiet", cwd=tmp_path)
+    r = _certify("check", str(GATED), "--fast", "--quiet", cwd=tmp_path)
     assert r.returncode == 1, r.stderr
     assert list(tmp_path.iterdir()) == []
     assert r.stderr == ""
+
+
+def test_check_refuses_a_spec_without_gains(tmp_path):
+    """SPEC.md: check verifies the spec's own gains; it never synthesizes some and calls them certified."""
+    r = _certify("check", str(SLOTINE), "--quiet", cwd=tmp_path)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "controller.Kp" in r.stderr and "add controller.Kp and controller.Kv" in r.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_check_takes_the_same_tolerance_and_budget(tmp_path):
+    """The budget reaches the branch and bound of `check` too: a budget of 3 boxes leaves gaps."""
+    r = _certify("check", str(GATED), "--fast", "--quiet", "--tol", "0.5", "--budget", "3", cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    r = _certify("check", str(GATED), "--quiet", "--budget", "3", "--out", str(tmp_path / "o"), cwd=tmp_path)
+    cert = json.loads((tmp_path / "o" / "certificate.json").read_text())
+    assert any("budget" in cert["constants"][k]["method"] for k in ("m1", "c_u", "g_u", "L_g")), r.stderr
 
 
 @pytest.mark.parametrize(
@@ -99,7 +117,7 @@ def test_exit_0_when_certified_and_requirements_met(tmp_path):
     """Rigorous constants, verified theorem arithmetic, confirmed by simulation: Slotine-Li is certified.
     (A shorter campaign than the shipped spec's, to keep the suite quick.)"""
     spec = tmp_path / "slotine.yaml"
-    spec.write_text(SLOTINE.read_text().replace("  runs: 64", "  runs: 6").replace("  duration: 10.0\n  runs", "  duration: 4.0\n  runs"))
+    spec.write_text(GATED.read_text().replace("  runs: 32", "  runs: 6").replace("  duration: 10.0\n  runs", "  duration: 4.0\n  runs"))
     r = _certify("check", str(spec), "--quiet", "--out", str(tmp_path / "out"), cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
