@@ -2,6 +2,8 @@
 
 Plain JSON floats; a quantity that does not exist (no real roots, theorem not applicable, an infinite
 radius) is ``null``, never NaN or Infinity. Fields beyond SPEC.md's list are additions, never renames.
+No wall-clock figure appears outside ``timings_s``: the same spec gives the same certificate, byte for
+byte, however busy the machine (tests/test_determinism.py).
 """
 
 from __future__ import annotations
@@ -265,7 +267,6 @@ def _simulation(out: Outcome) -> dict:
         "violations": [{"run": r.spec.label, "what": v} for r, v in c.violations],
         "recording": "simulation.rrd",
         "rerun_version": _rerun_version(),
-        "seconds": round(c.seconds, 2),
     }
 
 

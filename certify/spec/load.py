@@ -449,7 +449,7 @@ def _matrix(node: Any, path: str, n: int) -> tuple[tuple[float, ...], ...]:
         raise _Invalid(
             path, f"expected a positive definite matrix (smallest eigenvalue {smallest:g})", _shown(node)
         )
-    if not smallest >= R.GAIN_MIN_EIGENVALUE:
+    if not smallest >= float(R.GAIN_MIN_EIGENVALUE) * (1 - 1e-9):  # a float eigenvalue of the written decimals
         raise _Invalid(
             path,
             f"expected a positive definite matrix with smallest eigenvalue >= {float(R.GAIN_MIN_EIGENVALUE):g} "
