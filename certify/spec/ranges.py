@@ -7,7 +7,8 @@ Earth or in a test rig, and narrow enough that every product the proof forms (ma
 gains squared, velocities squared) stays many orders of magnitude below the largest double.
 
 The ends are exact rationals; a value is compared with them exactly (the decimal the user wrote).
-`docs/spec-ranges.md` lists the same table for users (tests/spec/test_ranges.py keeps them in step).
+`docs/limits.md` shows the same table to users (`markdown_table`; tests/spec/test_ranges.py keeps the two
+in step).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ __all__ = [
     "Range", "GRAVITY", "LENGTH", "MASS", "COM", "INERTIA", "VISCOUS", "COULOMB", "DISTURBANCE", "ANGLE",
     "PHASE", "OMEGA", "DURATION", "VELOCITY", "ACCELERATION", "ALPHA", "GAIN", "GAIN_MIN_EIGENVALUE",
     "GAIN_LIMIT", "TORQUE", "INITIAL_ERROR", "TRACKING_ERROR", "SIM_DURATION", "SIM_RUNS", "SIM_WORK",
-    "SEED_MAX", "NAME_MAX", "DESCRIPTION_MAX", "TABLE",
+    "SEED_MAX", "NAME_MAX", "DESCRIPTION_MAX", "TABLE", "markdown_table",
 ]
 
 
@@ -113,3 +114,18 @@ TABLE: tuple[tuple[str, Range], ...] = (
     ("requirements.tracking_error", TRACKING_ERROR),
     ("simulation.duration", SIM_DURATION),
 )
+
+
+def markdown_table() -> str:
+    """The table of `docs/limits.md`: every range, then the caps that are not ranges."""
+    rows = ["| key | accepted |", "|---|---|"]
+    rows += [f"| `{key}` | {str(rng).replace('|', chr(92) + '|')} |" for key, rng in TABLE]
+    rows += [
+        f"| `controller.Kp`, `controller.Kv` | symmetric, smallest eigenvalue >= {float(GAIN_MIN_EIGENVALUE):g} |",
+        f"| `simulation.runs` | {SIM_RUNS[0]} to {SIM_RUNS[1]} |",
+        f"| `simulation.runs` x `simulation.duration` | at most {SIM_WORK} simulated seconds |",
+        f"| `simulation.seed` | 0 to {SEED_MAX} |",
+        f"| `name` | 1 to {NAME_MAX} of A-Z a-z 0-9 - _ |",
+        f"| `description` | at most {DESCRIPTION_MAX} characters |",
+    ]
+    return "\n".join(rows) + "\n"
