@@ -8,7 +8,17 @@ How each bound is proven (every step outward-rounded, `ival`):
   parameter group, so its extreme over the parameter box is attained at a vertex of a box containing the
   image of the parameter box: the vertices of (m, I) when the centre of mass is exact (the map is affine),
   of the interval hull of pi otherwise, times the ends of the payload mass and of g. Decimal ends are
-  enclosed outward. Uncertain link lengths enter as intervals (rigorous, looser).
+  enclosed outward.
+* Uncertain link lengths (MATH.md section 8.1). The controller uses the nominal lengths l_k, so an unknown
+  part is ``Y(q, l) pi - Y(q, l_k) pi_k = Y(q, l) (pi - pi_k) + (Y(q, l) - Y(q, l_k)) pi_k``: the first term
+  as for exact lengths (Y over the lengths' interval), the second from `_Diff`, which carries through the
+  regressor the exact identity ``x y - x_k y_k = (x - x_k) y + x_k (y - y_k)``. That enclosure of
+  ``Y(q, l) - Y(q, l_k)`` is linear in ``l - l_k`` (it vanishes as the lengths' box shrinks to l_k and its
+  q-dependence stays correlated), where subtracting two enclosures would keep the width of both. For fixed
+  q and l the unknown part is still affine in pi, so the vertex argument above holds unchanged; l_n enters
+  only pi (the payload term ``mp (1, l_n, 0, l_n^2)``, built with l_n's interval), l_1..l_(n-1) only Y.
+  Lengths are not split: the bounds are looser than for exact lengths. An exact length is the same number
+  for the plant and the controller, and takes the exact-length path unchanged.
 * Joint angles. Branch and bound over boxes of the angles the quantity depends on (q_1 never for M, Vm),
   evaluating the regressor in interval arithmetic in relative-angle form.
 * Directions (c_u, c'_u). Unit vectors are covered by the faces of the cube: on a face patch F,
@@ -310,6 +320,54 @@ def _christoffel(dY: ival.Interval) -> ival.Interval:
     return ival.Interval(np.stack(rows_lo, -3), np.stack(rows_hi, -3))
 
 
+class _Diff:
+    """A regressor entry at the true lengths together with its change from the controller's lengths.
+
+    ``v`` encloses x(q, l) (evaluated over the lengths' interval, the very operations of the exact path),
+    ``k`` encloses x(q, l_k), ``d`` encloses ``x(q, l) - x(q, l_k)`` (None: exactly zero). Products use
+    ``x y - x_k y_k = (x - x_k) y + x_k (y - y_k)``, exact in real arithmetic, so ``d`` is as wide as the
+    lengths' deviation makes it, not as wide as the two enclosures x(q, l), x(q, l_k) put together.
+    """
+
+    __slots__ = ("v", "k", "d")
+
+    def __init__(self, v, k, d):
+        self.v, self.k, self.d = v, k, d
+
+    def __add__(self, o: _Diff) -> _Diff:
+        d = o.d if self.d is None else (self.d if o.d is None else self.d + o.d)
+        return _Diff(self.v + o.v, self.k + o.k, d)
+
+    def __sub__(self, o: _Diff) -> _Diff:
+        d = (None if o.d is None else _ZERO - o.d) if self.d is None else (self.d if o.d is None else self.d - o.d)
+        return _Diff(self.v - o.v, self.k - o.k, d)
+
+    def __mul__(self, o: _Diff) -> _Diff:
+        d = None if self.d is None else self.d * o.v
+        if o.d is not None:
+            d = self.k * o.d if d is None else d + self.k * o.d
+        return _Diff(self.v * o.v, self.k * o.k, d)
+
+
+_ZERO = ival.Interval(0.0, 0.0)
+DIFF = Backend(None, None, lambda x: _Diff(IV.const(x), IV.const(x), None))
+
+
+def _diff_tables(tables):
+    """Angle tables (nested lists of intervals) as `_Diff` entries: they do not depend on the lengths."""
+    if isinstance(tables, list):
+        return [_diff_tables(t) for t in tables]
+    return _Diff(tables, tables, None)
+
+
+def _part(nested, which: str):
+    """``v`` or ``d`` of nested lists of `_Diff` (a missing difference is an exact zero)."""
+    if isinstance(nested, list):
+        return [_part(x, which) for x in nested]
+    x = getattr(nested, which)
+    return _ZERO if x is None else x
+
+
 class IntervalArm:
     """Interval enclosures of the arm's regressors over batches of joint boxes."""
 
@@ -325,6 +383,16 @@ class IntervalArm:
         # the controller's kinematics: nominal lengths (exact doubles)
         b = arm.box
         self.lengths_k = [_enc(arm.theta_k[np.arange(b.size)[b.length][i]]) for i in range(self.n)]
+        self.pi_k = ival.Interval(pv.pi_k.inf[None], pv.pi_k.sup[None])  # (1, n, 4)
+        # uncertain lengths: the true length (its interval), the controller's, and l - l_k (None when exact)
+        true = _lengths_for(pv, 0)
+        self.lengths_diff = [
+            _Diff(true[i], self.lengths_k[i], None if exact else true[i] - self.lengths_k[i])
+            for i, exact in enumerate(
+                b.lo_exact[j] == b.hi_exact[j] for j in np.arange(b.size)[b.length]
+            )
+        ]
+        self.lengths_exact = pv.lengths_exact
 
     def M_Y(self, qlo, qhi, dims, kinematic=None) -> ival.Interval:
         N = len(qlo)
@@ -352,6 +420,51 @@ class IntervalArm:
         q = _q_list(qlo, qhi, dims, self.n)
         cs, ss = absolute_tables(q, IV)
         return _arr(dG_coefficients(cs, ss, _lengths_for(self.pv, N, kinematic), IV), (N,))  # (N, n, 3, n, n)
+
+    # the unknown parts, ``Y(q, l) pi - Y(q, l_k) pi_k`` (module docstring): per box and parameter vertex
+
+    def _diff(self, coefficients, tables, N: int) -> tuple[ival.Interval, ival.Interval]:
+        """``Y(q, l)`` and an enclosure of ``Y(q, l) - Y(q, l_k)`` over the lengths' box, as `_arr` arrays."""
+        Y = coefficients(*_diff_tables(list(tables)), self.lengths_diff, DIFF)
+        return _arr(_part(Y, "v"), (N,)), _arr(_part(Y, "d"), (N,))
+
+    def M_u(self, qlo, qhi, dims) -> ival.Interval:
+        """``M(q, theta_v) - M_k(q)`` (N, V, n, n)."""
+        if self.lengths_exact:
+            return _combine(self.M_Y(qlo, qhi, dims), self.dpi)
+        q = _q_list(qlo, qhi, dims, self.n)
+        Y, dY = self._diff(M_coefficients, angle_tables(q, IV), len(qlo))
+        return _combine(Y, self.dpi) + _combine(dY, self.pi_k)
+
+    def Vm_u_coefficients(self, qlo, qhi, dims) -> tuple[ival.Interval, ival.Interval | None]:
+        """Christoffel coefficients of the true lengths and of their change from l_k (None when exact):
+        `vm_u_at` combines them."""
+        if self.lengths_exact:
+            return self.Vm_Y(qlo, qhi, dims), None
+        q = _q_list(qlo, qhi, dims, self.n)
+        dY, ddY = self._diff(dM_coefficients, angle_tables(q, IV), len(qlo))
+        return _christoffel(dY), _christoffel(ddY)  # linear in dM: the difference's symbols are its own
+
+    def vm_u_at(self, c: tuple[ival.Interval, ival.Interval | None], X: np.ndarray) -> ival.Interval:
+        """``Vm_u(q, x_j)`` at corner directions X (N, K, n): (N, V, K, n, n)."""
+        A = _vm_at(c[0], self.dpi, X)
+        return A if c[1] is None else A + _vm_at(c[1], self.pi_k, X)
+
+    def G_u(self, qlo, qhi, dims, fixed=None) -> ival.Interval:
+        """``G(q, theta_v) - G_k(q)`` (N, V, n)."""
+        if self.lengths_exact:
+            return _combine(self.G_Y(qlo, qhi, dims, fixed), self.dgpi)
+        q = _q_list(qlo, qhi, dims, self.n, fixed)
+        Y, dY = self._diff(G_coefficients, absolute_tables(q, IV), len(qlo))
+        return _combine(Y, self.dgpi) + _combine(dY, self.gpi_k)
+
+    def dG_u(self, qlo, qhi, dims) -> ival.Interval:
+        """``dG/dq (q, theta_v) - dG_k/dq (q)`` (N, V, n, n)."""
+        if self.lengths_exact:
+            return _combine(self.dG_Y(qlo, qhi, dims), self.dgpi)
+        q = _q_list(qlo, qhi, dims, self.n)
+        Y, dY = self._diff(dG_coefficients, absolute_tables(q, IV), len(qlo))
+        return _combine(Y, self.dgpi) + _combine(dY, self.gpi_k)
 
 
 # ---- cube-face direction patches ----------------------------------------------------------------------------
@@ -499,7 +612,7 @@ def rigorous_constants(
     m2 = run("m2", lambda lo, hi, t: _flat_max(lam(lo, hi, t)[1]), mlo, mhi, [0], sampled.m2)
     m3 = run(
         "m3",
-        lambda lo, hi, t: _flat_max(sym_norm_upper(_combine(ia.M_Y(lo, hi, rest), ia.dpi))),
+        lambda lo, hi, t: _flat_max(sym_norm_upper(ia.M_u(lo, hi, rest))),
         mlo, mhi, [0], sampled.m3,
     )
 
@@ -509,10 +622,10 @@ def rigorous_constants(
     faces = np.arange(n)
     nq = len(rest)
 
-    def vm_corners(lo, hi, t, w):
-        c = ia.Vm_Y(lo[:, :nq], hi[:, :nq], rest)
+    def vm_corners(lo, hi, t):
+        c = ia.Vm_u_coefficients(lo[:, :nq], hi[:, :nq], rest)
         X, s = _face_corners(lo[:, nq:], hi[:, nq:], t, n)
-        return _vm_at(c, w, X), X, s
+        return ia.vm_u_at(c, X), X, s
 
     tvn = TrigBasisVmNorm(ia, ia.dpi) if ia.pv.lengths_exact and n > 1 else None
 
@@ -521,7 +634,7 @@ def rigorous_constants(
         ||Vm_u(v)|| <= (sum_j lam_j ||x_j|| / ||x||) max_j ||Vm_u(x_j)|| / ||x_j||, and the Jensen gap of the
         norm bounds the ratio by 1 + diam^2 / (2 min ||x||^2): second order in the patch size, where the
         plain scale s (1 / min ||x||) is first order away from the face centre."""
-        A, X, s = vm_corners(lo, hi, t, ia.dpi)
+        A, X, s = vm_corners(lo, hi, t)
         f = norm_upper(A)  # (N, V, K)
         xl = _corner_norm_lower(X)  # (N, K)
         if tvn is not None:
@@ -549,7 +662,7 @@ def rigorous_constants(
     def c_up_eval(lo, hi, t):
         """||Vm_u(v) v|| <= max_{j,k} ||Vm_u(x_j) x_k|| / (||x_j|| ||x_k||) times the squared Jensen factor
         (separate convexity in each argument, 2-homogeneity), or the plain s^2 bound if smaller."""
-        A, X, s = vm_corners(lo, hi, t, ia.dpi)
+        A, X, s = vm_corners(lo, hi, t)
         h = vector_norm_upper(_matvec(A, X))  # (N, V, Kj, Kk)
         xl = _corner_norm_lower(X)  # (N, K)
         ratio = (point(h) / (point(xl)[:, None, :, None] * point(xl)[:, None, None, :])).sup
@@ -570,22 +683,21 @@ def rigorous_constants(
     goal = trajectory.goal
 
     def G_u_vec(lo, hi):
-        Gv = _combine(ia.G_Y(lo, hi, all_q), ia.dgpi)  # (N, V, n)
+        Gv = ia.G_u(lo, hi, all_q)  # (N, V, n)
         if measured:
             one = np.zeros((len(lo), 0))
-            Gg = _combine(ia.G_Y(one, one, [], fixed=goal), ia.dgpi)
-            Gv = Gv - Gg
+            Gv = Gv - ia.G_u(one, one, [], fixed=goal)
         return [Gv[..., k] for k in range(n)]
 
     g_u = run("g_u", lambda lo, hi, t: _flat_max(vector_norm_upper(G_u_vec(lo, hi))), glo, ghi, [0],
               sampled.g_u)
-    L_g = run("L_g", lambda lo, hi, t: _flat_max(sym_norm_upper(_combine(ia.dG_Y(lo, hi, all_q), ia.dgpi))),
+    L_g = run("L_g", lambda lo, hi, t: _flat_max(sym_norm_upper(ia.dG_u(lo, hi, all_q))),
               glo, ghi, [0], sampled.L_g)
 
     goal_gravity = sampled.goal_gravity
     if goal is not None:
         one = np.zeros((1, 0))
-        Gg = _combine(ia.G_Y(one, one, [], fixed=goal), ia.dgpi)
+        Gg = ia.G_u(one, one, [], fixed=goal)
         val = float(_flat_max(vector_norm_upper([Gg[..., k] for k in range(n)]))[0])
         goal_gravity = Bound(sampled.goal_gravity.sampled, max(val, sampled.goal_gravity.sampled), True,
                              "interval arithmetic at the goal, every parameter vertex")
@@ -734,7 +846,7 @@ def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: Oper
     }
     if "G_u_goal" in sampled.feedforward:
         one = np.zeros((1, 0))
-        Gg = _combine(ia.G_Y(one, one, [], fixed=tr.goal), ia.dgpi)
+        Gg = ia.G_u(one, one, [], fixed=tr.goal)
         out["G_u_goal"] = tuple(
             Bound(b.sampled, max(float(np.max(_absmax(Gg[..., k]))), b.sampled), True, "interval arithmetic at the goal")
             for k, b in enumerate(sampled.feedforward["G_u_goal"])
