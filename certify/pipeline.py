@@ -171,10 +171,13 @@ def run(
         rest = traj.rest_time if (t2 is not None and t2.holds) else None
         campaign = run_campaign(spec, arm, traj, Bounds.of(design, t1, rest), progress=say)
         timings["simulation"] = time.perf_counter() - t
-        if not campaign.confirmed:
-            run_, what = campaign.violations[0] if campaign.violations else (campaign.worst, "a run failed")
+        if campaign.violations:
+            run_, what = campaign.violations[0]
             verdict = "not_certified"
             reason = f"SOUNDNESS FAILURE: simulation broke the certificate ({run_.spec.label}: {what})"
+        elif not campaign.confirmed:  # a run stopped unfinished (work cap, integrator): nothing broken, nothing confirmed
+            verdict = "not_certified"
+            reason = f"simulation could not confirm the certificate: {campaign.unfinished[0].unfinished_reason}"
     timings["total"] = time.perf_counter() - t0
     return Outcome(
         spec, fast, arm, traj, constants, design, search, t1, t2, base,

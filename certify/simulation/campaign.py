@@ -11,6 +11,12 @@ y(0) = 0 (what the ultimate bound covers), a
 (1 + lambda) evolution strategy perturbs the parameters and initial error of the worst run so far, growing
 its step on success and halving it on failure, over SEARCH_ROUNDS rounds.
 
+Every run's work is bounded: scipy's ``solve_ivp`` has no step limit, so `simulate` steps scipy's BDF
+itself and stops a run once it has used `work_cap(duration)` right-hand-side evaluations (work, never
+seconds, so the outcome does not depend on machine load). A run stopped there, or by an integrator
+failure, has not violated anything: it leaves the campaign unconfirmed (`Campaign.confirmed` false,
+`Campaign.unfinished`), while what it did simulate is still checked.
+
 Checks, each a soundness failure when violated beyond integration slack:
 - the invariant level: ``V*(t) <= max(V*(0), lambda_U r1^2)`` for all t;
 - the envelope ``||y(t)|| <= sqrt(max(V*(0), lambda_U r1^2) / lambda_L)``;
@@ -21,6 +27,7 @@ Checks, each a soundness failure when violated beyond integration slack:
 
 from __future__ import annotations
 
+import enum
 import itertools
 import math
 import time
@@ -29,7 +36,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF
 
 from ..model.controller import control_torque
 from ..model.planar import PlanarArm
@@ -38,9 +45,17 @@ from ..spec.types import Spec
 from ..workers import can_fork, fork_pool
 from .plant import TruePlant
 
-__all__ = ["RunSpec", "RunResult", "Campaign", "run_campaign", "simulate", "SLACK"]
+__all__ = ["SLACK", "Campaign", "RunResult", "RunSpec", "RunStatus", "run_campaign", "simulate", "work_cap"]
 
 SLACK = 1e-3  # relative: integration error (rtol 1e-6) is far below it; a real violation is not
+# The work one run may take, in right-hand-side evaluations (each one control law + one Pinocchio ABA, BDF's
+# finite-difference Jacobians included): WORK_BASE + WORK_PER_SECOND * duration. Measured on the shipped
+# problems' full campaigns (80 runs each, 10 s, --fast and certified gains): at most 1,844 evaluations in a
+# run (planar3-coulomb; medians 596 to 1,428), i.e. 184 per simulated second; a sinusoid 10x faster takes
+# 902/s, 100x faster ~10,000/s. The cap, 120,000 for 10 s, is 65 times the largest run seen; a run that
+# has gone stiff (y(0) = 1e6: BDF's steps shrink without end) stops there after ~0.3 ms per evaluation.
+WORK_BASE = 20_000
+WORK_PER_SECOND = 10_000
 SEARCH_ROUNDS = 4  # adversarial search rounds (each waits for the previous one: its parents)
 Progress = Callable[[str], None]
 
@@ -78,8 +93,23 @@ class Bounds:
                    rest_time, design.certified_torque)
 
 
+def work_cap(duration: float) -> int:
+    """The right-hand-side evaluations one run of ``duration`` s may use (WORK_BASE + WORK_PER_SECOND s)."""
+    return int(WORK_BASE + WORK_PER_SECOND * max(duration, 0.0))
+
+
+class RunStatus(enum.Enum):
+    """How a run's integration ended: only a finished run confirms anything."""
+
+    FINISHED = "finished"
+    WORK_CAP = "work cap"  # stopped after work_cap(duration) right-hand-side evaluations
+    FAILED = "integration failed"  # the integrator gave up (step size too small, non-finite state)
+
+
 @dataclass(frozen=True)
 class RunResult:
+    """One run, sampled on ``t`` up to where its integration got (all of [0, duration] when finished)."""
+
     spec: RunSpec
     t: np.ndarray
     E: np.ndarray  # (T, n)
@@ -90,7 +120,26 @@ class RunResult:
     envelope_y: float
     level: float
     violations: tuple[str, ...]
-    ok: bool  # the integrator finished
+    status: RunStatus
+    rhs_evaluations: int  # the work the run took
+    work_cap: int  # the work it was allowed
+    t_reached: float  # s: where the integration stopped (the duration when finished)
+    message: str = ""  # the integrator's, when it failed
+
+    @property
+    def ok(self) -> bool:
+        """The integrator finished the whole duration."""
+        return self.status is RunStatus.FINISHED
+
+    @property
+    def unfinished_reason(self) -> str:
+        """Why the run did not reach its duration ("" when it did), for a verdict's reason."""
+        if self.status is RunStatus.WORK_CAP:
+            return (f"run {self.spec.label} stopped at the work cap of {self.work_cap:,} right-hand-side "
+                    f"evaluations, at t = {self.t_reached:.4g} s")
+        if self.status is RunStatus.FAILED:
+            return f"run {self.spec.label}: the integrator failed at t = {self.t_reached:.4g} s ({self.message})"
+        return ""
 
     @property
     def y_norm(self) -> np.ndarray:
@@ -128,8 +177,13 @@ class Campaign:
         return [(r, v) for r in self.runs for v in r.violations]
 
     @property
+    def unfinished(self) -> list[RunResult]:
+        """Runs stopped by the work cap or by an integrator failure: not violations, but not confirmations."""
+        return [r for r in self.runs if not r.ok]
+
+    @property
     def confirmed(self) -> bool:
-        return all(r.ok for r in self.runs) and not self.violations
+        return not self.unfinished and not self.violations
 
     @property
     def worst(self) -> RunResult:
@@ -165,8 +219,13 @@ def simulate(
     disturbance: float,
     gravity_measured: bool,
     samples: int = 1500,
+    cap: int | None = None,
 ) -> RunResult:
-    """Integrate plant (1) under controller (14) from y(0); controller = tool's model, plant = Pinocchio."""
+    """Integrate plant (1) under controller (14) from y(0); controller = tool's model, plant = Pinocchio.
+
+    At most ``cap`` right-hand-side evaluations (default `work_cap(duration)`): a run that needs more stops
+    there with status `RunStatus.WORK_CAP`, checked over what it simulated.
+    """
     n = arm.n
     plant = TruePlant(arm.box, run.theta)
     a, Kp, Kv = bounds.alpha, bounds.Kp, bounds.Kv
@@ -193,11 +252,8 @@ def simulate(
     E0, S0 = run.y0[:n], run.y0[n:]
     q0 = traj.q(0.0)[0] - E0
     qd0 = traj.qd(0.0)[0] - (S0 - a * E0)
-    t_eval = np.linspace(0.0, duration, samples)
-    sol = solve_ivp(rhs, (0.0, duration), np.concatenate([q0, qd0]), method="BDF", t_eval=t_eval,
-                    rtol=1e-6, atol=1e-9)
-    X = sol.y.T
-    t = sol.t
+    cap = work_cap(duration) if cap is None else cap
+    t, X, status, used, t_end, message = _integrate(rhs, np.concatenate([q0, qd0]), duration, samples, cap)
     E = np.empty((len(t), n))
     S = np.empty((len(t), n))
     V = np.empty(len(t))
@@ -209,15 +265,75 @@ def simulate(
         E[k], S[k], torque[k] = e, s, T
         V[k] = 0.5 * s @ M @ s + 0.5 * e @ Kp @ e  # (15), with the true inertia
     level = max(V[0], bounds.lambda_U * bounds.r1**2)
-    res = RunResult(run, t, E, S, V, torque, X[:, :n], math.sqrt(level / bounds.lambda_L), level, (), sol.status == 0)
-    return replace(res, violations=tuple(_violations(res, bounds, duration, sol.message)))
+    res = RunResult(run, t, E, S, V, torque, X[:, :n], math.sqrt(level / bounds.lambda_L), level, (), status,
+                    used, cap, t_end, message)
+    return replace(res, violations=tuple(_violations(res, bounds, duration)))
 
 
-def _violations(r: RunResult, bounds: Bounds, duration: float, message: str) -> list[str]:
-    """What a run breaks of the certificate (each beyond the integration slack)."""
+class _WorkCap(Exception):
+    """Raised from the right-hand side when a run has used its work cap (caught in `_integrate`)."""
+
+
+class _NonFinite(Exception):
+    """Raised from the right-hand side when the dynamics are no longer numbers (BDF would crash on them)."""
+
+
+def _integrate(rhs, x0: np.ndarray, duration: float, samples: int, cap: int):
+    """BDF (rtol 1e-6, atol 1e-9) from x0 over [0, duration], sampled at ``samples`` even times, using at most
+    ``cap`` evaluations of ``rhs``: solve_ivp's own loop, stepped here so that it can stop.
+
+    Returns t (T,), X (T, 2n), status, evaluations used, the time reached and the integrator's message; the
+    samples cover [0, time reached] (at least t = 0).
+    """
+    used = 0
+
+    def counted(t, x):
+        nonlocal used
+        used += 1
+        if used > cap:
+            raise _WorkCap
+        xdot = rhs(t, x)
+        if not np.isfinite(xdot).all():
+            raise _NonFinite(t)
+        return xdot
+
+    t_eval = np.linspace(0.0, duration, samples)
+    ts, xs, i = [], [], 0
+    status, message = RunStatus.FINISHED, ""
+    solver = None
+    try:
+        solver = BDF(counted, 0.0, x0, duration, rtol=1e-6, atol=1e-9)
+        while solver.status == "running":
+            msg = solver.step()
+            if solver.status == "failed":
+                status, message = RunStatus.FAILED, str(msg)
+                break
+            j = int(np.searchsorted(t_eval, solver.t, side="right"))
+            if j > i:
+                ts.append(t_eval[i:j])
+                xs.append(solver.dense_output()(t_eval[i:j]).T)
+                i = j
+    except _WorkCap:
+        status = RunStatus.WORK_CAP
+    except _NonFinite as exc:
+        status, message = RunStatus.FAILED, f"the dynamics became non-finite at t = {exc.args[0]:.4g} s"
+    t_end = float(solver.t) if solver is not None else 0.0
+    if ts:
+        t, X = np.concatenate(ts), np.concatenate(xs)
+    else:
+        t, X = np.zeros(1), x0[None, :].copy()
+    bad = ~np.isfinite(X).all(axis=1)
+    if bad.any():  # a state that is no longer a number: keep what came before it
+        k = int(bad.argmax())
+        t, X = (t[:k], X[:k]) if k else (np.zeros(1), x0[None, :].copy())
+        status, message = RunStatus.FAILED, "the state became non-finite"
+    return t, X, status, min(used, cap), t_end, message
+
+
+def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
+    """What a run breaks of the certificate (each beyond the integration slack), over the part of it that was
+    integrated: an unfinished run can still have broken the certificate before it stopped."""
     t, viol = r.t, []
-    if not r.ok:
-        viol.append(f"integration failed: {message}")
     if r.V.max() > r.level * (1 + SLACK):
         k = int(r.V.argmax())
         viol.append(f"V* = {r.V[k]:.6g} at t = {t[k]:.4g} s exceeds the invariant level {r.level:.6g}")

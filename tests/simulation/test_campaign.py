@@ -1,17 +1,15 @@
-"""The simulation campaign: confirms real certificates, catches loosened ones, records, replays."""
+"""The simulation campaign: confirms real certificates, catches loosened ones, records; bounds every run's
+work (a run stopped by the cap or by the integrator is unconfirmed, never a violation). Replay: tests/test_replay.py."""
 
 from __future__ import annotations
 
 import dataclasses
-import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from certify.simulation.campaign import Bounds, RunSpec, run_campaign, simulate
-from tests.conftest import ROOT, fast_outcome
+from certify.simulation.campaign import Bounds, RunSpec, RunStatus, run_campaign, simulate, work_cap
+from tests.conftest import fast_outcome
 
 
 def _bounds(out, **change) -> Bounds:
@@ -106,22 +104,110 @@ def test_recording_reads_back(tmp_path, slotine_campaign):
     assert rows == len(c.runs[0].t[::STRIDE])
 
 
-def test_counterexample_replays(tmp_path):
+def _from_rest(out, theta=None):
+    return RunSpec("from rest", out.arm.box.hi.copy() if theta is None else theta, np.zeros(2 * out.arm.n))
+
+
+def _sim(out, bounds, run, duration=3.0, **kw):
+    fr = out.spec.robot.friction
+    return simulate(run, out.arm, out.trajectory, bounds, duration, np.array(fr.coulomb, float), float(fr.disturbance),
+                    False, **kw)
+
+
+def test_the_bounded_integration_is_solve_ivp_step_for_step():
+    """Stepping BDF ourselves (to be able to stop) changes no number: the same samples as solve_ivp's."""
+    from scipy.integrate import solve_ivp
+
+    from certify.simulation import campaign
+
     out = fast_outcome("planar2-payload")
-    b = dataclasses.replace(_bounds(out), ultimate_E=1e-6)
-    cx = {
-        "schema": "certify/counterexample/v1",
-        "spec": str(ROOT / "problems" / "planar2-payload.yaml"),
-        "run": "from rest", "violation": "(test)",
-        "theta": out.arm.box.hi.tolist(), "y0": [0.0] * 4, "adversarial_friction": True,
-        "controller": {"alpha": b.alpha, "Kp": b.Kp.tolist(), "Kv": b.Kv.tolist()},
-        "bounds": {"lambda_L": b.lambda_L, "lambda_U": b.lambda_U, "r1": b.r1, "ultimate_bound_E": b.ultimate_E,
-                   "rest_time": None},
-    }
-    p = tmp_path / "counterexample.json"
-    p.write_text(json.dumps(cx))
-    r = subprocess.run([sys.executable, "-m", "certify", "replay", str(p)], capture_output=True, text=True, timeout=300)
-    assert r.returncode == 1 and "ultimate bound" in r.stdout, r.stdout + r.stderr
+    ours = _sim(out, _bounds(out), _from_rest(out))
+    seen = {}
+
+    def reference(rhs, x0, duration, samples, cap):
+        sol = solve_ivp(rhs, (0.0, duration), x0, method="BDF", t_eval=np.linspace(0.0, duration, samples),
+                        rtol=1e-6, atol=1e-9)
+        seen["nfev"] = sol.nfev
+        return sol.t, sol.y.T, campaign.RunStatus.FINISHED, sol.nfev, duration, ""
+
+    try:
+        campaign._integrate, mine = reference, campaign._integrate
+        theirs = _sim(out, _bounds(out), _from_rest(out))
+    finally:
+        campaign._integrate = mine
+    assert ours.ok and ours.t_reached == 3.0 and np.array_equal(ours.t, theirs.t)
+    assert np.array_equal(ours.E, theirs.E) and np.array_equal(ours.V, theirs.V)
+    # our count includes the finite-difference Jacobian's evaluations, which solve_ivp's nfev leaves out
+    assert seen["nfev"] <= ours.rhs_evaluations < ours.work_cap
+
+
+def test_a_run_stopped_by_the_work_cap_is_unfinished_not_a_violation():
+    out = fast_outcome("planar2-payload")
+    r = _sim(out, _bounds(out), _from_rest(out), cap=200)
+    assert r.status is RunStatus.WORK_CAP and not r.ok and not r.violations
+    assert r.rhs_evaluations == 200 == r.work_cap and 0 < r.t_reached < 3.0
+    assert len(r.t) >= 1 and r.t[-1] <= r.t_reached  # checked over what it simulated
+    assert "stopped at the work cap of 200 right-hand-side evaluations" in r.unfinished_reason
+    # a violation inside the simulated part is still one: the cap does not hide it
+    bad = _sim(out, _bounds(out, ultimate_E=1e-9), _from_rest(out), cap=200)
+    assert bad.status is RunStatus.WORK_CAP and any("ultimate bound" in v for v in bad.violations)
+
+
+def test_the_work_cap_grows_with_the_duration_and_bounds_a_stiff_run():
+    """An initial error far outside the certified set makes the loop stiff: BDF's steps shrink without end.
+    The run stops at the cap, in work, however long that takes on this machine."""
+    out = fast_outcome("planar2-payload")
+    assert work_cap(10.0) > work_cap(1.0) > 0
+    huge = RunSpec("huge y0", out.arm.box.hi.copy(), np.full(4, 5e5))
+    r = _sim(out, _bounds(out), huge, duration=1.0, cap=2_000)
+    assert r.status is RunStatus.WORK_CAP and r.rhs_evaluations == 2_000 and r.t_reached < 1.0
+
+
+def test_an_integrator_failure_is_unfinished_not_a_violation(monkeypatch):
+    from certify.simulation.plant import TruePlant
+
+    out = fast_outcome("planar2-payload")
+    real = TruePlant.qdd
+
+    def broken(self, q, qd, T, extra):  # the plant's dynamics stop being numbers at t ~ 0.5 s
+        return real(self, q, qd, T, extra) if abs(q[0]) < 0.2 else np.full(len(q), np.nan)
+
+    monkeypatch.setattr(TruePlant, "qdd", broken)
+    r = _sim(out, _bounds(out), _from_rest(out), cap=20_000)
+    assert r.status is RunStatus.FAILED and r.message and not r.violations
+    assert "the integrator failed" in r.unfinished_reason
+
+
+def _cap(monkeypatch, evaluations: int) -> None:
+    from certify.simulation import campaign
+
+    monkeypatch.setattr(campaign, "WORK_BASE", evaluations)
+    monkeypatch.setattr(campaign, "WORK_PER_SECOND", 0)
+
+
+def test_a_campaign_with_a_capped_run_is_unconfirmed_and_the_verdict_says_why(monkeypatch):
+    """A capped run makes the campaign unconfirmed (not certified, exit 1) with the cap in the reason; it is
+    no soundness failure and leaves nothing to replay."""
+    from certify.pipeline import run
+
+    out = fast_outcome("planar2-payload")
+    _cap(monkeypatch, 150)
+    c = run_campaign(_small(out, runs=2, duration=2.0), out.arm, out.trajectory, _bounds(out), search=0, workers=1)
+    assert not c.confirmed and not c.violations and len(c.unfinished) == 2
+    o = run(_small(out, runs=2, duration=2.0), fast=True, simulate=True)
+    assert o.campaign is not None and not o.campaign.violations and o.verdict == "not_certified" and o.exit_code == 1
+    assert o.reason.startswith("simulation could not confirm the certificate: run ")
+    assert "stopped at the work cap of 150 right-hand-side evaluations" in o.reason and "SOUNDNESS" not in o.reason
+
+
+def test_a_real_violation_is_still_a_soundness_failure(monkeypatch):
+    from certify.pipeline import run
+    from certify.simulation import campaign
+
+    out = fast_outcome("planar2-payload")
+    monkeypatch.setattr(campaign, "SLACK", -0.999999)  # every run now "breaks" the certificate
+    o = run(_small(out, runs=2, duration=1.0), fast=True, simulate=True)
+    assert o.campaign.violations and o.reason.startswith("SOUNDNESS FAILURE") and o.exit_code == 1
 
 
 def test_covering_design_meets_every_pair_of_ends():
