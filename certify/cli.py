@@ -182,58 +182,42 @@ def _summary(cert: dict) -> list[str]:
 
 
 def _counterexample(outcome, spec_path: str) -> dict:
-    """Everything needed to replay the first violated run."""
-    run_, what = outcome.campaign.violations[0]
-    b = outcome.campaign.bounds  # what the run was held to
-    return {
-        "schema": "certify/counterexample/v1",
-        "spec": str(Path(spec_path).resolve()),
-        "spec_sha256": outcome.spec.sha256,
-        "run": run_.spec.label,
-        "violation": what,
-        "theta": [float(x) for x in run_.spec.theta],
-        "theta_names": list(outcome.arm.box.names),
-        "y0": [float(x) for x in run_.spec.y0],
-        "adversarial_friction": run_.spec.adversarial,
-        "controller": {"alpha": b.alpha, "Kp": b.Kp.tolist(), "Kv": b.Kv.tolist()},
-        "bounds": {"lambda_L": b.lambda_L, "lambda_U": b.lambda_U, "r1": b.r1, "ultimate_bound_E": b.ultimate_E,
-                   "rest_time": b.rest_time, "torque": list(b.torque) if b.torque is not None else None},
-    }
+    """Everything needed to replay the first violated run (schema: certify/replay.py)."""
+    from .replay import counterexample
+
+    return counterexample(outcome, spec_path).to_json()
 
 
 def _replay(argv: list[str]) -> int:
-    """``certify replay COUNTEREXAMPLE.json``: simulate the saved run again and report what it violates."""
-    import json
-
-    import numpy as np
-
-    p = _Parser(prog="certify replay", description="Replay a saved counterexample run.")
-    p.add_argument("counterexample")
+    """``certify replay COUNTEREXAMPLE.json``: validate it, simulate the saved run again (bounded work), and
+    report what it violates: exit 1 reproduced or stopped by the work cap, 0 none, 2 an invalid file."""
+    p = _Parser(prog="certify replay", description="Replay a saved counterexample run.",
+                epilog="exit codes: 1 a violation reproduced, or the run stopped at its work cap; 0 none reproduced; "
+                       "2 an invalid counterexample, or a spec changed since it was saved.")
+    p.add_argument("counterexample", help="a counterexample.json written by certify")
+    p.add_argument("--allow-changed-spec", action="store_true",
+                   help="replay even if the spec's sha256 differs from the one saved in the counterexample")
     args = p.parse_args(argv)
-    try:
-        cx = json.loads(Path(args.counterexample).read_text())
-        spec_path = cx["spec"]
-    except (OSError, ValueError, KeyError) as exc:
-        raise SpecError(args.counterexample, "", f"not a certify counterexample file ({exc})") from None
-    from .model import PlanarArm, desired_trajectory, parameter_box
-    from .simulation.campaign import Bounds, RunSpec, simulate
-    from .spec import load_spec
+    from .replay import load_counterexample, replay
 
-    spec = load_spec(spec_path)
-    arm = PlanarArm(parameter_box(spec.robot))
-    traj = desired_trajectory(spec.trajectory, spec.robot.n)
-    c, b = cx["controller"], cx["bounds"]
-    bounds = Bounds(c["alpha"], np.array(c["Kp"]), np.array(c["Kv"]), b["lambda_L"], b["lambda_U"], b["r1"],
-                    b["ultimate_bound_E"], b["rest_time"], tuple(b["torque"]) if b.get("torque") else None)
-    fr = spec.robot.friction
-    r = simulate(RunSpec(cx["run"], np.array(cx["theta"]), np.array(cx["y0"]), cx["adversarial_friction"]), arm, traj,
-                 bounds, spec.simulation.duration, np.array(fr.coulomb, float), float(fr.disturbance),
-                 spec.controller.gravity_at_goal == "measured")
+    try:
+        cx = load_counterexample(args.counterexample)
+        res = replay(cx, allow_changed_spec=args.allow_changed_spec)
+    except SpecError as exc:
+        _err(f"certify: invalid counterexample: {exc}")
+        return EXIT_SPEC
+    if res.spec_changed:
+        _err(f"certify: warning: {cx.spec} changed since the counterexample was saved; replayed against it as it is now")
+    r = res.run
     for v in r.violations:
-        print(f"{cx['run']}: {v}")
-    if not r.violations:
-        print(f"{cx['run']}: no violation reproduced (max ||y||/envelope = {r.ratio:.4g})")
-    return EXIT_NOT_CERTIFIED if r.violations else EXIT_OK
+        _print(f"{cx.run}: {v}")
+    if r.violations:
+        return EXIT_NOT_CERTIFIED
+    if not r.ok:
+        _print(f"{cx.run}: nothing decided: {r.unfinished_reason} of {res.duration:g} s, with no violation before")
+        return EXIT_NOT_CERTIFIED
+    _print(f"{cx.run}: no violation reproduced (max ||y||/envelope = {r.ratio:.4g})")
+    return EXIT_OK
 
 
 def _check_gains(spec, command: str) -> None:
