@@ -1,9 +1,14 @@
-"""Benchmark: every constant of every shipped problem (sampled value, rigorous bound, gap, time), and the
-interval dynamics' throughput against python-flint (arb) evaluating the same enclosures, in the same run.
+"""Benchmark: every constant of every shipped problem (sampled value, rigorous bound, gap, boxes the branch
+and bound evaluated, why it stopped, time), and the interval dynamics' throughput against python-flint (arb)
+evaluating the same enclosures, in the same run.
 
 Last, the three-link problem's enclosures with the search's batches in one process and in two, as a ratio.
 
-Usage: python benchmarks/constants_table.py [--budget SECONDS] [--boxes N]
+The budget is work, boxes per constant (`BBSettings.max_boxes`, the CLI's --budget); the "boxes" column is
+what each constant needed to reach the tolerance (or the budget, when "stopped" says so): the measurement
+the default budget was chosen from.
+
+Usage: python benchmarks/constants_table.py [--budget BOXES] [--boxes N] [--only PROBLEM]
 """
 
 from __future__ import annotations
@@ -27,9 +32,12 @@ IV = Backend(ival.cos, ival.sin, lambda x: ival.Interval(float(x), float(x)))
 ARB = Backend(lambda x: x.cos(), lambda x: x.sin(), lambda x: arb(x))
 
 
-def constants_table(budget: float) -> None:
-    print(f"{'problem':18s} {'constant':10s} {'sampled':>12s} {'bound':>12s} {'gap %':>8s} {'boxes':>8s} {'time s':>7s}")
+def constants_table(budget: int, only: str | None = None) -> None:
+    print(f"{'problem':18s} {'constant':10s} {'sampled':>12s} {'bound':>12s} {'gap %':>8s} {'boxes':>8s} "
+          f"{'stopped':>10s} {'time s':>7s}")
     for path in sorted((ROOT / "problems").glob("*.yaml")):
+        if only is not None and path.stem != only:
+            continue
         spec = load_spec(path)
         arm = PlanarArm(parameter_box(spec.robot))
         tr = desired_trajectory(spec.trajectory, spec.robot.n)
@@ -38,13 +46,15 @@ def constants_table(budget: float) -> None:
         sampled = estimate_constants(spec, arm, tr, op, budget=Budget())
         t_s = time.perf_counter() - t
         t = time.perf_counter()
-        rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_seconds=budget))
+        rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=budget))
         t_r = time.perf_counter() - t
-        for name, b in rig.named().items():
+        rows = list(rig.named().items())
+        rows += [(f"{k} {i + 1}", b) for k, bs in rig.feedforward.items() if k != "Fd_k" for i, b in enumerate(bs)]
+        for name, b in rows:
             gap = (1 - b.bound / b.sampled if name == "m1" else b.bound / b.sampled - 1) if b.sampled else 0.0
-            st = stats.get(name)
+            st = stats.get(name.replace("_row", " row"))
             print(f"{spec.name:18s} {name:10s} {b.sampled:12.6g} {b.bound:12.6g} {100 * gap:8.3f} "
-                  f"{st.boxes if st else '-':>8} {st.seconds if st else 0.0:7.2f}")
+                  f"{st.boxes if st else '-':>8} {st.stopped if st else '-':>10} {st.seconds if st else 0.0:7.2f}")
         print(f"{spec.name:18s} sampling {t_s:.1f} s, rigorous {t_r:.1f} s")
 
 
@@ -77,7 +87,7 @@ def throughput(boxes: int) -> None:
     print(f"  ratio ival / arb:          {t_arb / t_iv:12.1f} x")
 
 
-def parallel(problem: str, budget: float) -> None:
+def parallel(problem: str, budget: int) -> None:
     """The same enclosures with the branch and bound's batches evaluated in 1 and in 2 processes."""
     spec = load_spec(ROOT / "problems" / f"{problem}.yaml")
     arm = PlanarArm(parameter_box(spec.robot))
@@ -87,7 +97,7 @@ def parallel(problem: str, budget: float) -> None:
     times = {}
     for w in (1, 2):
         t = time.perf_counter()
-        rig, _ = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_seconds=budget, workers=w))
+        rig, _ = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=budget, workers=w))
         times[w] = time.perf_counter() - t
     print(f"\nrigorous constants of {problem}: 1 process {times[1]:.1f} s, 2 processes {times[2]:.1f} s, "
           f"ratio {times[1] / times[2]:.2f} x (c_u gap {100 * (rig.c_u.bound / rig.c_u.sampled - 1):.3f} %)")
@@ -95,12 +105,15 @@ def parallel(problem: str, budget: float) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--budget", type=float, default=45.0, help="seconds of branch and bound per constant (as the CLI)")
-    ap.add_argument("--boxes", type=int, default=20_000)
+    ap.add_argument("--budget", type=int, default=BBSettings().max_boxes,
+                    help="branch-and-bound boxes per constant (as the CLI's --budget)")
+    ap.add_argument("--boxes", type=int, default=20_000, help="boxes of the throughput comparison")
+    ap.add_argument("--only", default=None, help="one problem (file stem) of the table; skips the rest")
     args = ap.parse_args()
-    constants_table(args.budget)
-    throughput(args.boxes)
-    parallel("planar3-coulomb", args.budget)
+    constants_table(args.budget, args.only)
+    if args.only is None:
+        throughput(args.boxes)
+        parallel("planar3-coulomb", args.budget)
 
 
 if __name__ == "__main__":

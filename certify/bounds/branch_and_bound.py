@@ -3,9 +3,15 @@
 The caller supplies ``evaluate(lo, hi, tag) -> upper bounds`` valid over each box (interval arithmetic) and
 the best value seen by sampling. Boxes whose bound still exceeds ``sampled + tol |sampled|`` are split in
 halves along their widest dimension (relative to the starting box), in batches so that one evaluation call
-serves many boxes; a half keeps the smaller of its own bound and its parent's (both hold on it). It stops when the bound is within tolerance or the budget is spent; the bound returned
-is valid either way, and the gap reached is reported. A bound below the sampled value is a soundness bug
-and raises.
+serves many boxes; a half keeps the smaller of its own bound and its parent's (both hold on it). It stops when
+the bound is within tolerance or the work budget (boxes evaluated) is spent, so the result depends on the
+inputs alone, never on the machine's speed or load; a wall-clock cap exists only as a safety net and the
+result says when it fired (``BBResult.stopped``). The bound returned is valid either way, and the gap reached
+is reported.
+
+A bound below the sampled value is a soundness bug and raises (the "sampled floor", `below_floor`). It is a
+tripwire, not part of any proof: the enclosures must be sound without it, and the tests check them with it
+switched off (``floor=False``).
 """
 
 from __future__ import annotations
@@ -18,17 +24,33 @@ import numpy as np
 
 from ..errors import InternalError
 
-__all__ = ["BBResult", "maximize_bound"]
+__all__ = ["BBResult", "STOPPED", "below_floor", "maximize_bound"]
+
+STOPPED = ("tolerance", "budget", "time cap", "nothing to split")
 
 
 @dataclass(frozen=True)
 class BBResult:
-    """bound : valid upper bound; boxes : boxes evaluated; converged : within tolerance; seconds : time."""
+    """bound : valid upper bound; boxes : boxes evaluated; stopped : why the search ended, one of `STOPPED`
+    ("tolerance": within it; "budget": ``max_boxes`` spent; "time cap": the safety cap ``max_seconds`` fired,
+    so the bound depends on the machine's speed; "nothing to split": a search over no dimension);
+    seconds : wall-clock time (statistics only: never part of a result that must be reproducible)."""
 
     bound: float
     boxes: int
-    converged: bool
+    stopped: str
     seconds: float
+
+    @property
+    def converged(self) -> bool:
+        return self.stopped == "tolerance"
+
+
+def below_floor(bound: float, sampled: float) -> bool:
+    """Whether an upper bound lies below a sampled value beyond rounding: relative (``1e-9 |sampled|``),
+    with an absolute term only where sampled is 0 (where no relative slack exists)."""
+    slack = 1e-9 * abs(sampled) if sampled != 0 else np.finfo(float).tiny
+    return bound < sampled - slack
 
 
 def _safe(b) -> np.ndarray:
@@ -48,7 +70,8 @@ def maximize_bound(
     abs_tol: float = 1e-12,
     batch: int = 256,
     max_boxes: int = 200_000,
-    max_seconds: float = 30.0,
+    max_seconds: float = 3600.0,
+    floor: bool = True,
     report: Callable[[int, float, float], None] | None = None,
     report_every: float = 5.0,
 ) -> BBResult:
@@ -59,6 +82,9 @@ def maximize_bound(
     evaluate : ``(lo (N, d), hi (N, d), tags (N,)) -> (N,)`` upper bounds of f over each box
     lo, hi : (N0, d) starting boxes; tags : (N0,) integers carried to children (e.g. a cube face)
     sampled : the best value of f seen (a lower bound of the sup)
+    max_boxes : the budget: boxes evaluated, the starting ones included (the last batch is cut to fit it)
+    max_seconds : safety cap on wall-clock time (``stopped == "time cap"`` when it fires)
+    floor : raise InternalError when the bound comes out below ``sampled`` (tests switch it off)
     report : called as ``report(boxes, bound so far, seconds)`` at most every ``report_every`` seconds while
         the search runs (progress on long searches)
     """
@@ -74,8 +100,18 @@ def maximize_bound(
     lo, hi, tags, bounds = lo[keep], hi[keep], tags[keep], bounds[keep]
     d = lo.shape[1]
     last = t0
-    while len(bounds) and boxes < max_boxes and time.perf_counter() - t0 < max_seconds and d > 0:
-        k = min(batch, len(bounds))
+    stopped = "tolerance"
+    while len(bounds):
+        if d == 0:
+            stopped = "nothing to split"
+            break
+        if boxes + 2 > max_boxes:
+            stopped = "budget"
+            break
+        if time.perf_counter() - t0 >= max_seconds:
+            stopped = "time cap"
+            break
+        k = min(batch, len(bounds), (max_boxes - boxes) // 2)
         pick = np.argpartition(-bounds, k - 1)[:k] if k < len(bounds) else np.arange(len(bounds))
         rest = np.ones(len(bounds), bool)
         rest[pick] = False
@@ -104,8 +140,8 @@ def maximize_bound(
     bound = max(settled, float(np.max(bounds, initial=-np.inf)))
     if not np.isfinite(bound) and bound != np.inf:
         bound = target  # no box at all: nothing to bound (empty set)
-    if bound < sampled - 1e-9 * max(1.0, abs(sampled)):
+    if floor and below_floor(bound, sampled):
         raise InternalError(
             f"soundness check failed: rigorous bound {bound!r} below the sampled value {sampled!r}"
         )
-    return BBResult(bound, boxes, len(bounds) == 0, time.perf_counter() - t0)
+    return BBResult(bound, boxes, stopped, time.perf_counter() - t0)

@@ -47,7 +47,7 @@ from ..model.planar import PlanarArm
 from ..model.trajectory import DesiredTrajectory
 from ..spec.types import PointToPoint, Sinusoid, Spec, TrajectoryBounds
 from ..workers import can_fork, fork_pool
-from .branch_and_bound import BBResult, maximize_bound
+from .branch_and_bound import BBResult, below_floor, maximize_bound
 from .constants import Bound, Constants
 from .operating_set import OperatingSet
 from .regressor import (
@@ -69,14 +69,37 @@ IV = Backend(ival.cos, ival.sin, lambda x: ival.Interval(float(x), float(x)))
 
 @dataclass(frozen=True)
 class BBSettings:
-    """Tolerance (relative gap bound/sampled - 1), budget per constant, and the worker processes that
-    evaluate each search's batches (the machine this is built for has 2 cores)."""
+    """How each constant's branch and bound runs.
+
+    tol : the relative gap ``bound / sampled - 1`` at which a search stops.
+    max_boxes : THE budget, in boxes evaluated per constant: the search and so the certificate depend on the
+        spec and these settings only, never on the machine's speed or load (the CLI's ``--budget``).
+        Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems need at most 37,563 boxes
+        (planar3-coulomb's c_u; every other constant at most 6,012): the default is over twice that. A box costs
+        what its arm makes it cost: 1.7 ms of one core for a 3-link c_u (so a 3-link search that does not
+        converge stops after about 70 s on two idle cores), 34 ms for a 4-link c_u (about 25 minutes).
+    max_seconds : a safety cap on wall-clock time per constant, far above what the default budget takes up
+        to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
+    batch : boxes split per step; workers : processes evaluating each batch (results do not depend on it).
+    floor : the sampled-floor tripwire (an InternalError when a bound comes out below its sampled value);
+        tests switch it off to check that the enclosures are sound without it.
+    """
 
     tol: float = 0.01
-    max_boxes: int = 1_000_000
-    max_seconds: float = 45.0
+    max_boxes: int = 80_000
+    max_seconds: float = 3600.0
     batch: int = 256
     workers: int = 2
+    floor: bool = True
+
+
+# what a constant's method says about why its search stopped (no wall-clock figure: it is a certificate field)
+_STOPPED_NOTE = {
+    "tolerance": "",
+    "budget": " (budget spent before the tolerance)",
+    "nothing to split": " (nothing to split: the tolerance is out of reach)",
+    "time cap": " (safety time cap fired: this bound depends on the machine's speed)",
+}
 
 
 @dataclass(frozen=True)
@@ -100,10 +123,10 @@ class _Job:
         st = self.settings
         s0 = self.sampled.sampled
         s = self.sign * s0
-        if cap < s:
+        if st.floor and below_floor(cap, s):
             raise InternalError(f"soundness check failed: {self.name}'s cap {cap!r} below the sampled value {s!r}")
         if cap <= s + st.tol * abs(s) + 1e-12:
-            return BBResult(cap, 0, True, 0.0)
+            return BBResult(cap, 0, "tolerance", 0.0)
         if self.progress is not None:
             self.progress(f"rigorous: {self.name}")
         report = None
@@ -111,11 +134,12 @@ class _Job:
             def report(boxes: int, bound: float, seconds: float) -> None:
                 gap = (self.sign * bound / s0 - 1) * self.sign * 100 if s0 else 0.0
                 self.progress(f"rigorous: {self.name}: gap {gap:.3g} % after {boxes} boxes, {seconds:.0f} s "
-                              f"(target {st.tol * 100:.3g} %, budget {st.max_seconds:.0f} s)")
+                              f"(target {st.tol * 100:.3g} %, budget {st.max_boxes} boxes)")
         with _ForkedEvaluate(lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t), st.workers) as f:
             res = maximize_bound(
                 f, self.lo, self.hi, self.tags, self.sign * s0,
-                tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch, report=report,
+                tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch, floor=st.floor,
+                report=report,
             )
         return res if cap >= res.bound else replace(res, bound=cap)
 
@@ -579,8 +603,8 @@ def rigorous_constants(
             return Bound(s_val, value, True, f"{capped_by}, gap {gap * 100:.3g} %", job.sampled.argmax,
                          job.sampled.evaluations)
         how = (
-            f"interval branch and bound: {res.boxes} boxes, {res.seconds:.2f} s, gap {gap * 100:.3g} %"
-            + ("" if res.converged else " (budget spent before the tolerance)")
+            f"interval branch and bound: {res.boxes} boxes, gap {gap * 100:.3g} %"
+            + _STOPPED_NOTE[res.stopped]
             + ("" if ia.pv.lengths_exact else "; uncertain lengths enclosed, not split")
         )
         return Bound(s_val, value, True, how, job.sampled.argmax, job.sampled.evaluations + res.boxes)
@@ -699,12 +723,12 @@ def rigorous_constants(
         one = np.zeros((1, 0))
         Gg = ia.G_u(one, one, [], fixed=goal)
         val = float(_flat_max(vector_norm_upper([Gg[..., k] for k in range(n)]))[0])
-        goal_gravity = Bound(sampled.goal_gravity.sampled, max(val, sampled.goal_gravity.sampled), True,
-                             "interval arithmetic at the goal, every parameter vertex")
+        goal_gravity = _at_a_point("goal_gravity", val, sampled.goal_gravity,
+                                   "interval arithmetic at the goal, every parameter vertex", settings.floor)
 
     feedforward = dict(sampled.feedforward)
     if feedforward:
-        feedforward = _feedforward(ia, spec, trajectory, opset, sampled, run)
+        feedforward = _feedforward(ia, spec, trajectory, opset, sampled, run, settings.floor)
 
     v_d, lam3 = _trajectory_bounds(trajectory, sampled, settings)
     b = arm.box
@@ -779,8 +803,9 @@ def _trajectory_bounds(tr: DesiredTrajectory, sampled: Constants, settings: BBSe
             return np.minimum(vector_norm_upper(comps), crude)
 
         res = maximize_bound(ev, np.array([[0.0]]), np.array([[period]]), [0], samp, tol=settings.tol / 10,
-                             max_boxes=50_000, max_seconds=settings.max_seconds)
-        out.append(Bound(samp, res.bound, True, f"interval branch and bound over the common period: {res.boxes} boxes"))
+                             max_boxes=50_000, max_seconds=settings.max_seconds, floor=settings.floor)
+        out.append(Bound(samp, res.bound, True, f"interval branch and bound over the common period: {res.boxes} "
+                         f"boxes{_STOPPED_NOTE[res.stopped]}"))
     return out[0], out[1]
 
 
@@ -808,7 +833,17 @@ def _common_period(omega: list[Fraction], amplitude: list[Fraction]) -> float | 
     return float((two_pi * ival.Interval(L, L)).sup)
 
 
-def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: OperatingSet, sampled: Constants, run):
+def _at_a_point(name: str, value: float, sampled: Bound, how: str, floor: bool) -> Bound:
+    """A bound evaluated at one point of q (no search), with the same sampled-floor tripwire as a search; kept
+    at least the sampled value (a float sample may exceed the exact value by rounding)."""
+    if floor and below_floor(value, sampled.sampled):
+        raise InternalError(f"soundness check failed: {name}'s bound {value!r} below the sampled value "
+                            f"{sampled.sampled!r}")
+    return Bound(sampled.sampled, max(value, sampled.sampled), True, how)
+
+
+def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: OperatingSet, sampled: Constants, run,
+                 floor: bool):
     """Rigorous per-joint sups of the known model's rows (torque limits): nominal parameters only."""
     n = ia.n
     jb = opset.joint_box
@@ -848,7 +883,8 @@ def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: Oper
         one = np.zeros((1, 0))
         Gg = ia.G_u(one, one, [], fixed=tr.goal)
         out["G_u_goal"] = tuple(
-            Bound(b.sampled, max(float(np.max(_absmax(Gg[..., k]))), b.sampled), True, "interval arithmetic at the goal")
+            _at_a_point(f"G_u_goal {k + 1}", float(np.max(_absmax(Gg[..., k]))), b, "interval arithmetic at the goal",
+                        floor)
             for k, b in enumerate(sampled.feedforward["G_u_goal"])
         )
     return out

@@ -152,7 +152,7 @@ def test_rigorous_constants_bound_the_samples_on_every_problem(problem):
     tr = desired_trajectory(spec.trajectory, spec.robot.n)
     op = operating_set(spec.robot, tr)
     sampled = estimate_constants(spec, arm, tr, op, budget=Budget.fast())
-    rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_seconds=3.0))
+    rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=3_000))
     assert rig.rigorous
     for name, b in rig.named().items():
         if name == "m1":
