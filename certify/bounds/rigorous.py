@@ -75,8 +75,8 @@ class BBSettings:
     max_boxes : THE budget, in boxes evaluated per constant: the search and so the certificate depend on the
         spec and these settings only, never on the machine's speed or load (the CLI's ``--budget``).
         Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems need at most 37,563 boxes
-        (planar3-coulomb's c_u; every other constant at most 6,012): the default is over twice that. A box costs
-        what its arm makes it cost: 1.7 ms of one core for a 3-link c_u (so a 3-link search that does not
+        (planar3-coulomb's c_u; every other constant at most 6,012): the default is over twice that. A box
+        costs what its arm makes it cost: 1.7 ms of one core for a 3-link c_u (so a 3-link search that does not
         converge stops after about 70 s on two idle cores), 34 ms for a 4-link c_u (about 25 minutes).
     max_seconds : a safety cap on wall-clock time per constant, far above what the default budget takes up
         to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
@@ -124,7 +124,9 @@ class _Job:
         s0 = self.sampled.sampled
         s = self.sign * s0
         if st.floor and below_floor(cap, s):
-            raise InternalError(f"soundness check failed: {self.name}'s cap {cap!r} below the sampled value {s!r}")
+            raise InternalError(
+                f"soundness check failed: {self.name}'s cap {cap!r} below the sampled value {s!r}"
+            )
         if cap <= s + st.tol * abs(s) + 1e-12:
             return BBResult(cap, 0, "tolerance", 0.0)
         if self.progress is not None:
@@ -138,8 +140,8 @@ class _Job:
         with _ForkedEvaluate(lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t), st.workers) as f:
             res = maximize_bound(
                 f, self.lo, self.hi, self.tags, self.sign * s0,
-                tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch, floor=st.floor,
-                report=report,
+                tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
+                floor=st.floor, report=report,
             )
         return res if cap >= res.bound else replace(res, bound=cap)
 
@@ -363,7 +365,10 @@ class _Diff:
         return _Diff(self.v + o.v, self.k + o.k, d)
 
     def __sub__(self, o: _Diff) -> _Diff:
-        d = (None if o.d is None else _ZERO - o.d) if self.d is None else (self.d if o.d is None else self.d - o.d)
+        if self.d is None:
+            d = None if o.d is None else _ZERO - o.d
+        else:
+            d = self.d if o.d is None else self.d - o.d
         return _Diff(self.v - o.v, self.k - o.k, d)
 
     def __mul__(self, o: _Diff) -> _Diff:
@@ -842,8 +847,9 @@ def _at_a_point(name: str, value: float, sampled: Bound, how: str, floor: bool) 
     return Bound(sampled.sampled, max(value, sampled.sampled), True, how)
 
 
-def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: OperatingSet, sampled: Constants, run,
-                 floor: bool):
+def _feedforward(
+    ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: OperatingSet, sampled: Constants, run, floor: bool
+):
     """Rigorous per-joint sups of the known model's rows (torque limits): nominal parameters only."""
     n = ia.n
     jb = opset.joint_box
@@ -883,8 +889,8 @@ def _feedforward(ia: IntervalArm, spec: Spec, tr: DesiredTrajectory, opset: Oper
         one = np.zeros((1, 0))
         Gg = ia.G_u(one, one, [], fixed=tr.goal)
         out["G_u_goal"] = tuple(
-            _at_a_point(f"G_u_goal {k + 1}", float(np.max(_absmax(Gg[..., k]))), b, "interval arithmetic at the goal",
-                        floor)
+            _at_a_point(f"G_u_goal {k + 1}", float(np.max(_absmax(Gg[..., k]))), b,
+                        "interval arithmetic at the goal", floor)
             for k, b in enumerate(sampled.feedforward["G_u_goal"])
         )
     return out
