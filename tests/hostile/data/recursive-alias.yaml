@@ -1,0 +1,4 @@
+name: &loop recursive
+robot: &r
+  kind: planar
+  links: [*r]
