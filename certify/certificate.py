@@ -265,6 +265,9 @@ def _simulation(out: Outcome) -> dict:
         # the per-joint bounds the runs were held to: the certified torque bounds, when limits were given
         "torque_bound": list(c.bounds.torque) if c.bounds.torque is not None else None,
         "violations": [{"run": r.spec.label, "what": v} for r, v in c.violations],
+        # runs that stopped short (work cap, integrator failure): no violation, but no confirmation either
+        "unfinished": [{"run": r.spec.label, "status": r.status.value, "why": r.unfinished_reason,
+                        "rhs_evaluations": r.rhs_evaluations, "work_cap": r.work_cap} for r in c.unfinished],
         "recording": "simulation.rrd",
         "rerun_version": _rerun_version(),
     }

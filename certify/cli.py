@@ -123,8 +123,9 @@ def _boxes(text: str) -> int:
 
 
 def _default_boxes() -> int:
-    """BBSettings' default, read without importing the bounds package (which loads the interval library)."""
-    return 200_000
+    """BBSettings' default (tests/test_cli.py checks they agree), stated here so that argument parsing does
+    not import the bounds package and its interval library."""
+    return 80_000
 
 
 def _progress(stream):

@@ -190,3 +190,9 @@ def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
     assert "certify: interrupted" in err
     assert "Traceback" not in err and "ForkPoolWorker" not in err and "KeyboardInterrupt" not in err
     assert not out.exists()
+
+
+def test_the_budget_default_is_the_branch_and_bounds_own():
+    from certify.bounds.rigorous import BBSettings
+
+    assert cli._default_boxes() == BBSettings().max_boxes

@@ -8,7 +8,7 @@ from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "certify"
 ORDER = ["errors", "workers", "spec", "model", "bounds", "synthesis", "theorems", "simulation", "report"]
-TOP = {"pipeline", "certificate", "cli", "regenerate", "__init__", "__main__"}
+TOP = {"pipeline", "certificate", "cli", "regenerate", "output", "replay", "__init__", "__main__"}
 
 
 def _stage(module: str) -> str:

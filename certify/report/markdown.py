@@ -217,9 +217,17 @@ def render_markdown(cert: dict) -> str:
             "and disturbance pushing along S, then a seeded adversarial search (an evolution strategy on "
             "max ||y(t)|| / envelope and on max ||E(t)|| from y(0) = 0, from the worst runs)."
         )
-        L.append(f"\n- **confirmed: {_f(sim['confirmed'])}**" + ("" if sim["confirmed"] else " — SOUNDNESS FAILURE"))
+        if sim["violations"]:
+            verdict = " — SOUNDNESS FAILURE"
+        elif not sim["confirmed"]:
+            verdict = " — a run stopped short, so the campaign could not confirm the certificate"
+        else:
+            verdict = ""
+        L.append(f"\n- **confirmed: {_f(sim['confirmed'])}**{verdict}")
         for v in sim["violations"][:5]:
             L.append(f"- violation in {md_inline(v['run'])}: {md_inline(v['what'])}")
+        for u in sim.get("unfinished", [])[:5]:
+            L.append(f"- unfinished: {md_inline(u['why'])}")
         L.append(f"- closest approach to the envelope: max ||y(t)|| / envelope = {_f(w['max_y_over_envelope'])} ({md_inline(w['run'])})")
         L.append(
             f"- worst ||E|| from y(0) = 0: {_f(sim['worst_E_from_rest'])} rad against the certified "
