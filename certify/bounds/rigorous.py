@@ -18,7 +18,7 @@ How each bound is proven (every step outward-rounded, `ival`):
   q and l the unknown part is still affine in pi, so the vertex argument above holds unchanged; l_n enters
   only pi (the payload term ``mp (1, l_n, 0, l_n^2)``, built with l_n's interval), l_1..l_(n-1) only Y.
   Lengths are not split: the bounds are looser than for exact lengths. An exact length is the same number
-  for the plant and the controller, and takes the exact-length path unchanged.
+  for the plant and the controller; when l_1..l_(n-1) are exact, the exact-length path runs unchanged.
 * Joint angles. Branch and bound over boxes of the angles the quantity depends on (q_1 never for M, Vm),
   evaluating the regressor in interval arithmetic in relative-angle form.
 * Directions (c_u, c'_u). Unit vectors are covered by the faces of the cube: on a face patch F,
@@ -421,7 +421,9 @@ class IntervalArm:
                 b.lo_exact[j] == b.hi_exact[j] for j in np.arange(b.size)[b.length]
             )
         ]
-        self.lengths_exact = pv.lengths_exact
+        # Y uses l_1..l_(n-1) only (l_n enters pi, through the payload): the exact-length path applies when
+        # those are exact
+        self.lengths_exact = all(x.d is None for x in self.lengths_diff[:-1])
 
     def M_Y(self, qlo, qhi, dims, kinematic=None) -> ival.Interval:
         N = len(qlo)
@@ -610,7 +612,7 @@ def rigorous_constants(
         how = (
             f"interval branch and bound: {res.boxes} boxes, gap {gap * 100:.3g} %"
             + _STOPPED_NOTE[res.stopped]
-            + ("" if ia.pv.lengths_exact else "; uncertain lengths enclosed, not split")
+            + ("" if ia.lengths_exact else "; uncertain lengths enclosed, not split")
         )
         return Bound(s_val, value, True, how, job.sampled.argmax, job.sampled.evaluations + res.boxes)
 
@@ -630,7 +632,7 @@ def rigorous_constants(
     def lam(lo, hi, t):
         return lambda_bounds(M_at(lo, hi, t))
 
-    tb = TrigBasisM(ia) if ia.pv.lengths_exact and n > 1 else None
+    tb = TrigBasisM(ia) if ia.lengths_exact and n > 1 else None
 
     def m1_eval(lo, hi, t):
         weyl = lam(lo, hi, t)[0]  # (N, V)
@@ -656,7 +658,7 @@ def rigorous_constants(
         X, s = _face_corners(lo[:, nq:], hi[:, nq:], t, n)
         return ia.vm_u_at(c, X), X, s
 
-    tvn = TrigBasisVmNorm(ia, ia.dpi) if ia.pv.lengths_exact and n > 1 else None
+    tvn = TrigBasisVmNorm(ia, ia.dpi) if ia.lengths_exact and n > 1 else None
 
     def c_u_eval(lo, hi, t):
         """On a face patch, v = x/||x|| with x = sum_j lam_j x_j: by convexity and 1-homogeneity

@@ -244,6 +244,37 @@ def test_an_uncertain_first_length_is_enclosed_without_the_floor():
     assert rig.m3.bound <= 1.5 * dense["m3"]  # and the enclosure is not absurdly loose
 
 
+LAST_LENGTH = """
+name: uncertain-last-length
+robot:
+  kind: planar
+  gravity: 9.81
+  links:
+    - {length: 0.5, mass: 2.0, com: 0.25, inertia: 0.0417}
+    - {length: {nominal: 0.4, rel: 0.3}, mass: 1.5, com: 0.2, inertia: 0.02}
+  payload: {mass: [0.2, 1.0]}
+trajectory: {kind: point-to-point, start: [0.0, 0.0], goal: [0.5, 1.0], duration: 2.0}
+controller:
+  limits: {kp_max: 400, kv_max: 100}
+initial_error: 0.05
+requirements: {tracking_error: 0.1}
+"""
+
+
+def test_an_uncertain_last_length_with_a_payload_is_enclosed_without_the_floor():
+    """l_n enters only the payload's (1, l_n, 0, l_n^2): the exact-length evaluators run (Y does not see l_n)
+    with pi's interval, and still enclose the sample."""
+    spec, arm, tr, op = _setup(LAST_LENGTH)
+    b = arm.box
+    assert list(b.uncertain) == [1, b.payload]  # only l_2 and the payload
+    settings = BBSettings(floor=False, max_boxes=512, batch=32, workers=1)
+    rig, _ = rigorous_constants(spec, arm, tr, op, useless_sampled(spec, arm, tr, op), settings=settings)
+    assert "uncertain lengths" not in rig.c_u.method  # the tight (exact-length) evaluators ran
+    dense = dense_sample(spec, arm, tr, op, seed=1, count=20_000)
+    assert dense["m3"] > 0.1
+    assert violations(rig, dense) == []
+
+
 def test_the_difference_form_is_tighter_than_subtracting_enclosures():
     """MATH.md 8.1's term (Y(q, l) - Y(q, l_k)) pi_k, enclosed by the product rule of `_Diff`, shrinks with
     the lengths' box where interval subtraction keeps the widths of both enclosures: on a small joint box the
