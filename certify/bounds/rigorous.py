@@ -76,10 +76,11 @@ class BBSettings:
         spec and these settings only, never on the machine's speed or load (the CLI's ``--budget``).
         Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems need at most 37,563 boxes
         (planar3-coulomb's c_u; every other constant at most 6,012): the default is over twice that. A box
-        costs what its arm makes it cost: 1.7 ms of one core for a 3-link c_u (so a 3-link search that does not
-        converge stops after about 70 s on two idle cores), 34 ms for a 4-link c_u (about 25 minutes).
-    max_seconds : a safety cap on wall-clock time per constant, far above what the default budget takes up
-        to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
+        costs what its arm makes it cost (two worker processes): planar3's c_u takes 18 s for its 37,563 boxes
+        (0.5 ms each), so a 3-link search that does not converge stops after about 40 s; a 4-link c_u box
+        costs about 20 ms (20,000 boxes in 410 s), so a 4-link c_u runs about 25 minutes at the default.
+    max_seconds : a safety cap on wall-clock time per constant, above what the default budget takes on arms of
+        up to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
     batch : boxes split per step; workers : processes evaluating each batch (results do not depend on it).
     floor : the sampled-floor tripwire (an InternalError when a bound comes out below its sampled value);
         tests switch it off to check that the enclosures are sound without it.
