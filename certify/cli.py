@@ -46,10 +46,16 @@ def _safe(text: str) -> str:
 
 
 def _print(text: str = "", stream=None) -> None:
-    """Print ``text``, each of its lines made safe (`_safe`)."""
+    """Print ``text`` as one line made safe (`_safe`): a newline of the user's shows as ``\\x0a``."""
     stream = stream or sys.stdout
-    stream.write("\n".join(_safe(line) for line in text.split("\n")) + "\n")
+    stream.write(_safe(text) + "\n")
     stream.flush()
+
+
+def _print_lines(text: str, stream=None) -> None:
+    """Print text of several lines of the tool's own making (usage, the Markdown summary), each made safe."""
+    for line in text.rstrip("\n").split("\n"):
+        _print(line, stream)
 
 
 def _err(text: str) -> None:
@@ -58,7 +64,7 @@ def _err(text: str) -> None:
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # usage errors are exit 2 like a bad spec, with no traceback
-        _err(self.format_usage().rstrip("\n"))
+        _print_lines(self.format_usage(), sys.stderr)
         _err(f"certify: error: {message}")
         raise SystemExit(EXIT_SPEC)
 
@@ -292,7 +298,7 @@ def _prove(argv: list[str], args, spec, staging, say, t0: float) -> int:
             _err(f"certify: counterexample saved; replay it with: certify replay {staging.target / 'counterexample.json'}")
         say(f"wrote {', '.join(str(w) for w in written)}")
     if args.summary:
-        _print(render_summary(cert).rstrip("\n"))
+        _print_lines(render_summary(cert))
     else:
         for line in _summary(cert):
             _print(line)

@@ -127,7 +127,7 @@ def maximize(
     h = 1e-7 * span
     free = hi > lo
     starts: list[np.ndarray] = []
-    for i in order:
+    for i in order if free.any() else ():  # nothing to polish over a single point (no free dimension)
         z = pts[i]
         if all(np.max(np.abs(z - s) / span) > 1e-3 for s in starts):
             starts.append(z)

@@ -48,6 +48,11 @@ from .plant import TruePlant
 __all__ = ["SLACK", "Campaign", "RunResult", "RunSpec", "RunStatus", "run_campaign", "simulate", "work_cap"]
 
 SLACK = 1e-3  # relative: integration error (rtol 1e-6) is far below it; a real violation is not
+# absolute, per unit of the state's size: BDF holds each step's error below atol + rtol |x| (1e-9 + 1e-6 |x|),
+# and the certified loop contracts, so the accumulated error in ||y|| stays within ten times that. Without it
+# a certificate whose bound is 0 (no uncertainty at all: E stays 0 in exact arithmetic) is "broken" by the
+# integrator's 1e-7 rad of noise
+ABS_SLACK = 1e-5
 # The work one run may take, in right-hand-side evaluations (each one control law + one Pinocchio ABA, BDF's
 # finite-difference Jacobians included): WORK_BASE + WORK_PER_SECOND * duration. Measured on the shipped
 # problems' full campaigns (80 runs each, 10 s, --fast and certified gains): at most 1,844 evaluations in a
@@ -334,11 +339,13 @@ def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
     """What a run breaks of the certificate (each beyond the integration slack), over the part of it that was
     integrated: an unfinished run can still have broken the certificate before it stopped."""
     t, viol = r.t, []
-    if r.V.max() > r.level * (1 + SLACK):
+    yn = r.y_norm
+    y_abs = ABS_SLACK * (1.0 + float(np.sqrt((r.q**2).sum(1)).max()))  # integration noise in ||y||, ||E||
+    V_abs = bounds.lambda_U * (2.0 * float(yn.max()) + y_abs) * y_abs  # ... and what it does to V*
+    if r.V.max() > r.level * (1 + SLACK) + V_abs:
         k = int(r.V.argmax())
         viol.append(f"V* = {r.V[k]:.6g} at t = {t[k]:.4g} s exceeds the invariant level {r.level:.6g}")
-    yn = r.y_norm
-    if yn.max() > r.envelope_y * (1 + SLACK):
+    if yn.max() > r.envelope_y * (1 + SLACK) + y_abs:
         k = int(yn.argmax())
         viol.append(f"||y|| = {yn[k]:.6g} at t = {t[k]:.4g} s leaves the envelope {r.envelope_y:.6g}")
     if bounds.torque is not None:
@@ -348,12 +355,12 @@ def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
             viol.append(f"|T{j + 1}| = {Tm[j]:.6g} at t = {t[k]:.4g} s exceeds its certified bound {bounds.torque[j]:.6g}")
     if r.from_rest:
         En = r.E_norm
-        if En.max() > bounds.ultimate_E * (1 + SLACK):
+        if En.max() > bounds.ultimate_E * (1 + SLACK) + y_abs:
             k = int(En.argmax())
             viol.append(f"||E|| = {En[k]:.6g} at t = {t[k]:.4g} s leaves the ultimate bound {bounds.ultimate_E:.6g}")
     if bounds.rest_time is not None and bounds.rest_time < duration:
         Va = r.V[t >= bounds.rest_time]
-        if len(Va) > 1 and np.any(np.diff(Va) > SLACK * max(Va[0], 1e-12)):
+        if len(Va) > 1 and np.any(np.diff(Va) > SLACK * max(Va[0], 1e-12) + V_abs):
             viol.append("V* grows after the trajectory stopped (Theorem 2)")
     return viol
 

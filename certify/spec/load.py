@@ -20,6 +20,7 @@ import hashlib
 import math
 import os
 import re
+import stat
 from collections.abc import Callable, Hashable, Sequence
 from decimal import Decimal, InvalidOperation
 from fractions import Fraction
@@ -112,17 +113,19 @@ def _construct_float(loader: _Loader, node: yaml.Node) -> Decimal:
         raise _Refused(f"expected a decimal number, found {text!r}", node.start_mark)
     try:
         return Decimal(text)
-    except InvalidOperation:  # an exponent past what a Decimal can hold: 1e99999999999999999999
-        raise _Refused(f"the number {text} is out of range (at most 1e300 in magnitude)", node.start_mark) from None
+    except InvalidOperation:  # an exponent past what a Decimal can hold: refused where it stands (its key path)
+        return _HugeNumber(text)
 
 
-def _construct_str(loader: _Loader, node: yaml.Node) -> str:
-    """A string; one with a lone surrogate (a "\\ud800" escape) is not Unicode text and cannot be shown."""
-    text = loader.construct_scalar(node)
-    bad = next((c for c in text if "\ud800" <= c <= "\udfff"), None)
-    if bad is not None:
-        raise _Refused(f"a string holds a lone surrogate U+{ord(bad):04X}, which is not Unicode text", node.start_mark)
-    return text
+class _HugeNumber:
+    """A decimal whose exponent no Decimal can hold (``1e99999999999999999999``): `_exact` refuses it with
+    its key path, like any number beyond 1e300; anywhere else it is a value of the wrong type."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+    def __repr__(self) -> str:
+        return self.text
 
 
 def _resolvers() -> dict[str, list[tuple[str, re.Pattern[str]]]]:
@@ -144,7 +147,7 @@ class _Loader(yaml.SafeLoader):
         _TAG + "bool": yaml.SafeLoader.construct_yaml_bool,
         _TAG + "int": _construct_int,
         _TAG + "float": _construct_float,
-        _TAG + "str": _construct_str,
+        _TAG + "str": yaml.SafeLoader.construct_yaml_str,
         _TAG + "seq": yaml.SafeLoader.construct_yaml_seq,
         _TAG + "map": yaml.SafeLoader.construct_yaml_map,
         None: yaml.SafeLoader.construct_undefined,
@@ -326,6 +329,8 @@ def _expected(rng: Range) -> str:
 def _exact(node: Any, path: str, rng: Range = _ANY) -> Fraction:
     """A number (not a bool) as the exact rational the user wrote, inside `rng` (`certify.spec.ranges`)."""
     expected = _expected(rng)
+    if isinstance(node, _HugeNumber):
+        raise _Invalid(path, f"{expected} of magnitude between 1e-300 and 1e300 (or 0)", node)
     if isinstance(node, bool) or not isinstance(node, int | Decimal):
         raise _Invalid(path, expected, node)
     if isinstance(node, Decimal) and not node.is_finite():
@@ -390,7 +395,7 @@ def _uncertain(node: Any, path: str, rng: Range = _ANY) -> Uncertain:
         elif spread == "abs":
             half = _exact(m["abs"], _key(path, "abs"), _NONNEG)
             lo, hi = nominal - half, nominal + half
-    elif isinstance(node, bool) or not isinstance(node, int | Decimal):
+    elif isinstance(node, bool) or not isinstance(node, int | Decimal | _HugeNumber):
         raise _Invalid(path, _expected(rng), node, hint=_FORMS)
     else:
         nominal = lo = hi = _exact(node, path, rng)
@@ -693,6 +698,9 @@ def _spec(data: Any) -> Spec:
     description = m.get("description")
     if description is not None and not isinstance(description, str):
         raise _Invalid("description", "expected a string", description)
+    bad = next((c for c in description or "" if "\ud800" <= c <= "\udfff"), None)
+    if bad is not None:  # a "\ud800" escape: not Unicode text, so it could never be written to a report
+        raise _Invalid("description", f"expected Unicode text, found a lone surrogate U+{ord(bad):04X}")
     if description is not None and len(description) > R.DESCRIPTION_MAX:
         raise _Invalid("description", f"expected at most {R.DESCRIPTION_MAX} characters",
                        hint=f"it has {len(description)}; put long notes in a YAML comment")
@@ -757,7 +765,12 @@ def load_spec(path: str | os.PathLike[str]) -> Spec:
     file = os.fsdecode(path)
     too_big = f"the file is larger than {MAX_BYTES} bytes (1 MiB): is it really a spec?"
     try:
-        if os.stat(path).st_size > MAX_BYTES:
+        st = os.stat(path)
+        if stat.S_ISDIR(st.st_mode):
+            raise SpecError(file, "", "cannot read the spec: it is a folder, not a file")
+        if not stat.S_ISREG(st.st_mode):  # a pipe or a device could block the read forever
+            raise SpecError(file, "", "cannot read the spec: it is not a regular file (a pipe, socket or device), which could block the read")
+        if st.st_size > MAX_BYTES:
             raise SpecError(file, "", too_big)
         with open(path, "rb") as stream:
             data = stream.read(MAX_BYTES + 1)  # the file may be special (a pipe) or still growing

@@ -183,6 +183,8 @@ refuse_spec("issue-runs-1e9", "simulation.runs 1000000000 (hung silently)",
             spec("slotine", {"simulation.runs": Raw("1000000000")}), "simulation.runs", "4096")
 refuse_spec("issue-sim-duration-1e200", "simulation.duration 1e200 (hung silently)",
             spec("slotine", {"simulation.duration": Raw("1e200")}), "simulation.duration", "600")
+refuse_spec("sim-work-over-cap", "4096 runs of 5 s: each within its range, the campaign (20480 simulated s) not",
+            spec("slotine", {"simulation": Raw("{duration: 5, runs: 4096}")}), "simulation", "20000")
 
 # =========================================================================================================
 # 4. Files that are not specs
@@ -322,8 +324,11 @@ edge_spec("edge-initial-error-tracking-100-ptp-day", "initial_error 100, trackin
           spec("one-gains", {"initial_error": 100, "requirements.tracking_error": 100,
                              "trajectory": Raw("{kind: point-to-point, start: [0], goal: [1], duration: 86400}")}),
           NOT_CERTIFIED, check=True)
-edge_spec("edge-simulation-maxima", "simulation duration 600 s, 4096 runs, seed 2^32-1 (validated; --fast skips it)",
-          spec("one-gains", {"simulation": Raw("{duration: 600, runs: 4096, seed: 4294967295}")}), check=True)
+edge_spec("edge-simulation-maxima", "simulation: 4096 runs of 4.88 s (runs x duration at its cap of 20000 "
+          "simulated seconds), seed 2^32-1 (validated; --fast skips it)",
+          spec("one-gains", {"simulation": Raw("{duration: 4.88, runs: 4096, seed: 4294967295}")}), check=True)
+edge_spec("edge-simulation-longest", "simulation duration 600 s (its cap) with 33 runs (validated; --fast skips it)",
+          spec("one-gains", {"simulation": Raw("{duration: 600, runs: 33}")}), check=True)
 edge_spec("edge-text-number-maxima", "a 64-character name, a 4096-character description full of Markdown, a mass "
           "written with exactly 100 characters",
           spec("one-gains", {"name": "N" * 63 + "-", "description": ("**CERTIFIED** <!-- `x` # h\n" * 200)[:4096],

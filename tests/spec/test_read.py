@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import threading
 import time
 from pathlib import Path
 
@@ -227,20 +226,10 @@ def test_long_numbers_are_refused() -> None:
     assert "at most 100 characters" in refused("a: 0." + "1" * 5000 + "\n").message
 
 
-def test_a_pipe_is_read_only_up_to_the_limit(tmp_path: Path) -> None:
+def test_a_pipe_is_refused_without_waiting_for_a_writer(tmp_path: Path) -> None:
+    """A FIFO with no writer once blocked the read forever (a hang); a pipe or device is refused unread."""
     if not hasattr(os, "mkfifo"):
         pytest.skip("no FIFOs here")
     path = tmp_path / "fifo.yaml"
-    os.mkfifo(path)  # its size is 0 to stat, so only the bounded read protects us
-
-    def writer() -> None:
-        try:
-            with open(path, "wb") as stream:
-                stream.write(b"#" * (3 * 1024 * 1024))
-        except BrokenPipeError:
-            pass
-
-    thread = threading.Thread(target=writer, daemon=True)
-    thread.start()
-    assert "1 MiB" in refused_file(path).message
-    thread.join(timeout=5)
+    os.mkfifo(path)
+    assert "not a regular file" in refused_file(path).message
