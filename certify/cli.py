@@ -86,7 +86,8 @@ def _parser(check: bool) -> argparse.ArgumentParser:
     p.add_argument("--tol", type=_open_unit, default=0.01, metavar="T",
                    help="branch and bound stops when bound/sampled - 1 <= T for every constant (default 0.01)")
     p.add_argument("--budget", type=_boxes, default=None, metavar="N",
-                   help=f"boxes of branch and bound per constant at most (default {_default_boxes()}): work, not "
+                   help=f"boxes of branch and bound per constant at most (default {_default_boxes()}, "
+                        f"{_default_boxes(4)} for arms of 4 or more links): work, not "
                         "time, so the certificate does not depend on the machine's load; the bound is valid either "
                         "way, the report shows the gap reached")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
@@ -128,10 +129,10 @@ def _boxes(text: str) -> int:
     return n
 
 
-def _default_boxes() -> int:
-    """BBSettings' default (tests/test_cli.py checks they agree), stated here so that argument parsing does
-    not import the bounds package and its interval library."""
-    return 80_000
+def _default_boxes(links: int = 1) -> int:
+    """`BBSettings.default_for` (tests/test_cli.py checks they agree), stated here so that argument parsing
+    does not import the bounds package and its interval library."""
+    return 80_000 if links < 4 else 4_000
 
 
 def _progress(stream):
@@ -276,7 +277,10 @@ def _prove(argv: list[str], args, spec, staging, say, t0: float) -> int:
     from .report import html_data, render_html, render_markdown, render_summary
 
     say(f"spec {args.spec}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'")
-    settings = BBSettings(tol=args.tol) if args.budget is None else BBSettings(tol=args.tol, max_boxes=args.budget)
+    if args.budget is None:
+        settings = BBSettings.default_for(spec.robot.n, tol=args.tol)
+    else:
+        settings = BBSettings(tol=args.tol, max_boxes=args.budget)
     outcome = run(spec, fast=args.fast, progress=say, settings=settings)
     cert = certificate(outcome, command=" ".join(shlex.quote(a) for a in ["certify", *argv]))
     if outcome.campaign is not None and outcome.campaign.violations:

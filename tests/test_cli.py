@@ -196,3 +196,5 @@ def test_the_budget_default_is_the_branch_and_bounds_own():
     from certify.bounds.rigorous import BBSettings
 
     assert cli._default_boxes() == BBSettings().max_boxes
+    for n in range(1, 8):
+        assert cli._default_boxes(n) == BBSettings.default_for(n).max_boxes

@@ -37,6 +37,7 @@ import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import ClassVar
 from fractions import Fraction
 
 import ival
@@ -92,6 +93,17 @@ class BBSettings:
     batch: int = 256
     workers: int = 2
     floor: bool = True
+
+    # Arms of 4+ links: a box costs ~40 times a 3-link one, so the default budget is a twentieth, which keeps
+    # such a run near the minutes a 3-link arm takes (the enclosures do not converge there yet either way)
+    MANY_LINKS: ClassVar[int] = 4
+    MANY_LINKS_BOXES: ClassVar[int] = 4_000
+
+    @classmethod
+    def default_for(cls, n_links: int, **settings) -> BBSettings:
+        """The default budget for an arm of ``n_links`` links (the CLI's ``--budget`` when not given)."""
+        boxes = cls.MANY_LINKS_BOXES if n_links >= cls.MANY_LINKS else cls.max_boxes
+        return cls(max_boxes=boxes, **settings)
 
 
 # what a constant's method says about why its search stopped (no wall-clock figure: it is a certificate field)
