@@ -53,7 +53,8 @@ def test_html_is_self_contained_and_says_the_verdict_first(problem):
     assert "https://" not in html and "src=" not in html
     head, body = html.split("<body>", 1)
     assert body.index('id="verdict"') < body.index("<h2>")  # the verdict comes before any section
-    assert html.count("<svg") >= 3  # the arm, the Lemma's quadratic, the alpha search
+    searched = fast_outcome(problem).search  # given gains at a given alpha: no alpha search to plot
+    assert html.count("<svg") >= (3 if searched else 2)  # the arm, the Lemma's quadratic, the alpha search
 
 
 def test_html_escapes_every_user_string():

@@ -35,6 +35,8 @@ def _grid_best_scalar(out, alphas, steps=15):
 def test_sdp_never_loses_to_grid_search(problem):
     out = fast_outcome(problem)
     assert out.design is not None
+    if out.design.source == "given":
+        pytest.skip("the spec gives its gains: nothing is synthesized")
     lo, hi = out.spec.controller.alpha_range
     alphas = np.geomspace(lo, hi, 9)
     grid = _grid_best_scalar(out, alphas, steps=8)
