@@ -396,7 +396,7 @@ def refuse_out(id: str, attacks: str, out: str, files: dict[str, Any] | None = N
 
 refuse_out("out-empty", "--out '' (an empty path)", "")
 refuse_out("out-regular-file", "--out naming an existing regular file", "report", {"report": "PRECIOUS\n"},
-           bound=2.0)
+           bound=2.0, fresh=True)
 refuse_out("out-root", "--out / (holds files certify did not write)", "/", watch=_ROOT_WATCH)
 refuse_out("out-foreign-files", "--out a folder holding other files (they must stay untouched)", "out",
            {"out/notes.txt": "my notes\n", "out/certificate.json": "mine\n"})
@@ -405,7 +405,7 @@ refuse_out("out-proc", "--out /proc/certify-x (not writable, even for root)", "/
 refuse_out("out-proc-deep", "--out /proc/certify-x/a/b (its parents cannot be created)", "/proc/certify-x/a/b")
 refuse_out("out-dot", "--out . (the current folder holds the spec)", ".")
 refuse_out("out-check-regular-file", "check --out an existing file, before a computation of minutes", "report",
-           {"report": "PRECIOUS\n"}, check=True, bound=2.0)
+           {"report": "PRECIOUS\n"}, check=True, bound=2.0, fresh=True)
 refuse_out("out-planted-rrd-tmp", "a symlink planted at out/.simulation.rrd.tmp pointing outside", "out",
            {**_OLD_SET, "victim.txt": _VICTIM, "out/.simulation.rrd.tmp": Symlink("{dir}/victim.txt")})
 refuse_out("out-planted-report-tmp", "a symlink planted at out/.report.md.k3j2x9.tmp pointing outside", "out",

@@ -7,9 +7,17 @@ snapshots the folder, runs certify in its own session (so the whole process grou
 again and returns a `Result`; `check` turns a `Result` into assertion failures; `classify` names the first
 thing that went wrong in a word (for the before/after tables).
 
+Most cases run in a long-lived certify process (`server.py`, one per pool thread) that does per case what a
+fresh ``python -m certify`` does (working directory, umask, file descriptors 1 and 2, exit code, an escaping
+exception printed as a traceback) without paying Python's start-up and certify's imports ~250 times. Cases
+where a fresh process is the point run as one: signals, the two "refused before any computation" timings
+(`Case.fresh`), and every case when CERTIFY_CORPUS_FRESH=1. A case that hangs the server is killed with it,
+and the next case starts a new one.
+
 Environment:
     CERTIFY_CORPUS_PYTHONPATH   run another source tree (prepended to PYTHONPATH of the subprocess)
     CERTIFY_CORPUS_BOUND_SCALE  multiply every time bound (diagnosis only; 1 by default)
+    CERTIFY_CORPUS_FRESH        1: every case in a fresh process (slower; what the server imitates)
 """
 
 from __future__ import annotations
@@ -18,8 +26,10 @@ import dataclasses
 import fnmatch
 import glob
 import hashlib
+import json
 import os
 import re
+import select
 import shutil
 import signal
 import stat
@@ -106,6 +116,7 @@ class Case:
     umask: int = 0o022
     signal: Signal | None = None
     regular: tuple[str, ...] = ()  # after an accepted run, these paths are regular files (not symlinks)
+    fresh: bool = False  # run in a fresh process (its start-up and imports are part of what is tested)
 
     @property
     def refusal(self) -> bool:
@@ -140,7 +151,8 @@ _LIVE_LOCK = threading.Lock()
 
 
 def kill_all() -> None:
-    """Kill every process group this module started that may still be alive (end of session, Ctrl-C)."""
+    """Kill every process group this module started that may still be alive (end of session, Ctrl-C), the
+    servers among them."""
     with _LIVE_LOCK:
         groups = list(_LIVE)
         _LIVE.clear()
@@ -318,6 +330,98 @@ def jobs() -> int:
     return int(os.environ.get("CERTIFY_CORPUS_JOBS", str(max(1, min(2, os.cpu_count() or 1)))))
 
 
+class _Server:
+    """One long-lived `server.py` process and the pipes to it (used by one pool thread at a time)."""
+
+    def __init__(self) -> None:
+        req_r, self.req_w = os.pipe()
+        self.ans_r, ans_w = os.pipe()
+        script = str(Path(__file__).with_name("server.py"))
+        self.p = subprocess.Popen([sys.executable, script, str(req_r), str(ans_w)], env=_env(),
+                                  stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                  pass_fds=(req_r, ans_w), start_new_session=True)
+        os.close(req_r)
+        os.close(ans_w)
+        with _LIVE_LOCK:
+            _LIVE.add(self.p.pid)
+        self.answers = os.fdopen(self.ans_r, "r", encoding="utf-8")
+
+    def run(self, case: Case, d: Path, timeout: float) -> tuple[int | None, str, str, bool]:
+        """(exit code or None, stdout, stderr, timed out); after a timeout or a crash the server is gone."""
+        out, err = d.parent / f".{d.name}.stdout", d.parent / f".{d.name}.stderr"
+        req = {"cwd": str(d), "args": [a.format(dir=d) for a in case.args], "umask": case.umask,
+               "stdout": str(out), "stderr": str(err)}
+        os.write(self.req_w, (json.dumps(req) + "\n").encode())
+        ready, _, _ = select.select([self.ans_r], [], [], timeout)
+        line = self.answers.readline() if ready else ""
+        rc = json.loads(line)["rc"] if line else None
+        texts = [_decode(f.read_bytes()) if f.exists() else "" for f in (out, err)]
+        for f in (out, err):
+            f.unlink(missing_ok=True)
+        if rc is None:
+            self.close()
+        return rc, texts[0], texts[1], not ready
+
+    def alive(self) -> bool:
+        return self.p.poll() is None
+
+    def close(self) -> None:
+        try:
+            os.killpg(self.p.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        self.p.wait()
+        _forget(self.p.pid)
+        for fd in (self.req_w,):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        self.answers.close()
+
+
+_SERVERS = threading.local()
+_ALL_SERVERS: list[_Server] = []
+
+
+def _server() -> _Server:
+    srv = getattr(_SERVERS, "srv", None)
+    if srv is None or not srv.alive():
+        srv = _SERVERS.srv = _Server()
+        with _LIVE_LOCK:
+            _ALL_SERVERS.append(srv)
+    return srv
+
+
+def close_servers() -> None:
+    """End every server (end of session)."""
+    with _LIVE_LOCK:
+        servers = list(_ALL_SERVERS)
+        _ALL_SERVERS.clear()
+    for srv in servers:
+        if srv.alive():
+            srv.close()
+
+
+def _in_server(case: Case, d: Path, before: dict, watched_before: dict) -> Result:
+    srv = _server()
+    t0 = time.monotonic()
+    rc, out, err, timed_out = srv.run(case, d, case.bound * bound_scale())
+    elapsed = time.monotonic() - t0
+    leftovers: list[str] = []
+    if srv.alive():  # the case's worker processes must be gone, as a fresh process's group would be
+        deadline = time.monotonic() + 5.0
+        kids = descendants(srv.p.pid)
+        while kids and time.monotonic() < deadline:
+            time.sleep(0.1)
+            kids = {p: t for p, t in kids.items() if p in _alive(kids)}
+        leftovers = [_describe(p) for p in kids]
+        if leftovers:
+            srv.close()
+    return Result(case, d, rc, out, err, elapsed, timed_out, before, snapshot(d), watched_before,
+                  {w: _entry(w) for w in case.watch}, leftovers)
+
+
 def run_case(case: Case, base: Path) -> Result:
     d = Path(tempfile.mkdtemp(prefix=re.sub(r"[^A-Za-z0-9_-]", "_", case.id)[:48] + "-", dir=base))
     ctx = Ctx(d)
@@ -326,6 +430,8 @@ def run_case(case: Case, base: Path) -> Result:
     watched_before = {w: _entry(w) for w in case.watch}
     if case.signal is not None:
         return _run_signal(case, d, before, watched_before)
+    if not case.fresh and os.environ.get("CERTIFY_CORPUS_FRESH") != "1":
+        return _in_server(case, d, before, watched_before)
     t0 = time.monotonic()
     p = _start(case, d)
     timed_out = False
