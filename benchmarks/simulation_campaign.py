@@ -44,9 +44,9 @@ def main() -> None:
         one = len(plan) / (time.perf_counter() - t)
         rate = len(c.runs) / sim
         worst = c.worst_E_inside
-        cons = t1.ultimate_bound_E / worst if worst else float("nan")
+        cons = t1.ultimate_E / worst if worst else float("nan")
         print(f"{spec.name:18s} {len(c.runs):5d} {sim:7.1f} {rate:7.2f} {one:19.2f} {rate / one:6.2f} "
-              f"{str(c.confirmed):>9s} {t1.ultimate_bound_E:10.4g} {worst:11.4g} {cons:12.3g}")
+              f"{str(c.confirmed):>9s} {t1.ultimate_E:10.4g} {worst:11.4g} {cons:12.3g}")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,9 @@
 """certificate.json (schema ``certify/certificate/v1``, SPEC.md section 4) from a run's `Outcome`.
 
+The theorem sections serialise the theorems' dataclasses (`certify.theorems`) through one field map each
+(`DESIGN_FIELDS`, `REST_FIELDS`); Theorem 2's conditions are listed as the theorem decided them (ids,
+met, why), never re-derived from its words.
+
 Plain JSON floats; a quantity that does not exist (no real roots, theorem not applicable, an infinite
 radius) is ``null``, never NaN or Infinity. Fields beyond SPEC.md's list are additions, never renames.
 No wall-clock figure appears outside ``timings_s``: the same spec gives the same certificate, byte for
@@ -10,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 import platform
 from typing import Any
 
@@ -17,13 +22,50 @@ import numpy as np
 
 from . import __version__
 from .bounds.constants import Bound
-from .bounds.lemma import finite
 from .pipeline import Outcome
 from .synthesis import Design
+from .theorems import Theorem2
 
-__all__ = ["SCHEMA", "certificate", "dumps"]
+__all__ = ["SCHEMA", "certificate", "dumps", "finite"]
 
 SCHEMA = "certify/certificate/v1"
+
+# What certificate.json says of a design, key by key (SPEC.md section 4): the attribute of `Design` it reads,
+# and whether it is a result of Theorem 1 that exists only when the theorem holds (null otherwise). The
+# "theorem1" and "baseline" sections both take their numbers from here.
+DESIGN_FIELDS: dict[str, tuple[str, bool]] = {
+    "holds": ("ultimate.holds", False),
+    "s3": ("lemma.s3", False),
+    "lambda2": ("lemma.lambda2", False),
+    "xi0": ("lemma.xi0", False),
+    "xi1": ("lemma.xi1", False),
+    "xi2": ("lemma.xi2", False),
+    "r1": ("ultimate.r1", False),
+    "r2": ("ultimate.r2", False),
+    "lambda_L": ("lemma.lambda_L", False),
+    "lambda_U": ("lemma.lambda_U", False),
+    "ultimate_bound_y": ("ultimate.ultimate_y", True),
+    "ultimate_bound_E": ("ultimate.ultimate_E", True),
+    "region_of_attraction_y": ("ultimate.region_y", True),
+    "initial_error_covered": ("ultimate.initial_error_covered", False),
+    "envelope_y": ("ultimate.envelope_y", True),
+    "level": ("ultimate.level", False),
+    "level_max": ("ultimate.level_max", False),
+}
+THEOREM1_KEYS = tuple(DESIGN_FIELDS)
+BASELINE_KEYS = ("xi1", "holds", "ultimate_bound_E", "region_of_attraction_y")
+# "theorem2"'s numbers at rest: key -> the attribute of `certify.theorems.Asymptotic` (all null when Theorem 2
+# does not apply)
+REST_FIELDS = {
+    "xi1": "xi1", "xi2": "xi2", "L_g": "L_g", "region_of_attraction_y": "region_y", "caught": "caught",
+}
+
+
+def finite(x: float | None) -> float | None:
+    """A number for JSON: None for a quantity that does not exist or is infinite."""
+    if x is None or not math.isfinite(x):
+        return None
+    return float(x)
 
 
 def _num(x: Any) -> Any:
@@ -62,19 +104,52 @@ def _versions() -> dict[str, str]:
     return out
 
 
+def _field(d: Design, key: str) -> Any:
+    """certificate.json's ``key`` of `DESIGN_FIELDS`, read from ``d``."""
+    path, only_if_holds = DESIGN_FIELDS[key]
+    return None if only_if_holds and not d.ultimate.holds else _num(operator.attrgetter(path)(d))
+
+
+def _fields(d: Design, keys: tuple[str, ...]) -> dict[str, Any]:
+    return {key: _field(d, key) for key in keys}
+
+
+def _theorem1(d: Design) -> dict:
+    """The "theorem1" section: Theorem 1 and its Lemma, why the design does not certify, the torque bound."""
+    tc = d.torque
+    return {
+        **_fields(d, THEOREM1_KEYS),
+        "reasons": list(d.reasons),
+        "torque": None
+        if tc is None
+        else {
+            "limits": list(tc.limits),
+            "bound": [_num(x) for x in tc.bound],
+            "E_max": _num(tc.e_max),
+            "S_max": _num(tc.s_max),
+            "within_limits": tc.within,
+        },
+    }
+
+
+def _theorem2(t2: Theorem2) -> dict:
+    """The "theorem2" section: the applicability conditions as Theorem 2 decided them, its numbers at rest."""
+    rest = t2.rest
+    return {
+        "applicable": t2.applicable,
+        "conditions": [
+            {"condition": c.id.value, "text": c.text, "met": c.met, "why": c.why} for c in t2.conditions
+        ],
+        "reasons": list(t2.reasons),
+        "holds": t2.holds,
+        **{key: None if rest is None else _num(getattr(rest, attr)) for key, attr in REST_FIELDS.items()},
+    }
+
+
 def _design_summary(d: Design | None) -> dict | None:
     if d is None:
         return None
-    u = d.ultimate
-    return {
-        "alpha": _num(d.alpha),
-        "Kp": _matrix(d.Kp),
-        "Kv": _matrix(d.Kv),
-        "xi1": _num(d.lemma.xi1),
-        "holds": u.holds,
-        "ultimate_bound_E": _num(u.ultimate_E) if u.holds else None,
-        "region_of_attraction_y": _num(u.region_y) if u.holds else None,
-    }
+    return {"alpha": _num(d.alpha), "Kp": _matrix(d.Kp), "Kv": _matrix(d.Kv), **_fields(d, BASELINE_KEYS)}
 
 
 def certificate(out: Outcome, command: str = "") -> dict:
@@ -98,7 +173,8 @@ def certificate(out: Outcome, command: str = "") -> dict:
         synthesis = {
             "objective": "maximise the verified margin xi1 of Theorem 1 over alpha and symmetric Kp, Kv",
             "alpha_search": [
-                {"alpha": _num(p.alpha), "xi1": _num(p.xi1), "ultimate_bound_E": _num(p.ultimate_E), "status": p.status}
+                {"alpha": _num(p.alpha), "xi1": _num(p.xi1), "ultimate_bound_E": _num(p.ultimate_E),
+                 "status": p.status}
                 for p in out.search
             ],
             "recheck": None
@@ -115,54 +191,11 @@ def certificate(out: Outcome, command: str = "") -> dict:
             },
         }
 
-    t1 = out.theorem1
-    theorem1 = None
-    if t1 is not None:
-        theorem1 = {
-            "holds": t1.holds,
-            "s3": _num(t1.s3),
-            "lambda2": _num(t1.lambda2),
-            "xi0": _num(t1.xi0),
-            "xi1": _num(t1.xi1),
-            "xi2": _num(t1.xi2),
-            "r1": _num(t1.r1),
-            "r2": _num(t1.r2),
-            "lambda_L": _num(t1.lambda_L),
-            "lambda_U": _num(t1.lambda_U),
-            "ultimate_bound_y": _num(t1.ultimate_bound_y),
-            "ultimate_bound_E": _num(t1.ultimate_bound_E),
-            "region_of_attraction_y": _num(t1.region_of_attraction_y),
-            "initial_error_covered": t1.initial_error_covered,
-            "envelope_y": _num(t1.envelope_y),
-            "level": _num(d.ultimate.level) if d is not None else None,
-            "level_max": _num(d.ultimate.level_max) if d is not None else None,
-            "reasons": list(t1.reasons),
-            "torque": None
-            if t1.torque is None
-            else {
-                "limits": list(t1.torque.limits),
-                "bound": [_num(x) for x in t1.torque.bound],
-                "E_max": _num(t1.torque.e_max),
-                "S_max": _num(t1.torque.s_max),
-                "within_limits": t1.torque.within,
-            },
-        }
-    t2 = out.theorem2
-    theorem2 = None
-    if t2 is not None:
-        theorem2 = {
-            "applicable": t2.applicable,
-            "conditions": _conditions(t2),
-            "reasons": list(t2.reasons),
-            "holds": t2.holds,
-            "xi1": _num(t2.xi1),
-            "xi2": _num(t2.xi2),
-            "L_g": _num(t2.L_g),
-            "region_of_attraction_y": _num(t2.region_of_attraction_y),
-            "caught": t2.caught,
-        }
+    theorem1 = _theorem1(d) if d is not None else None
+    theorem2 = _theorem2(out.theorem2) if out.theorem2 is not None else None
     b = out.baseline
-    baseline = {"method": "qu1991", "restrictions": "scalar gains Kp = (s1 - alpha s2) I, Kv = s2 I; 0 < alpha < 1"}
+    baseline = {"method": "qu1991",
+                "restrictions": "scalar gains Kp = (s1 - alpha s2) I, Kv = s2 I; 0 < alpha < 1"}
     summary = _design_summary(b.design)
     if summary is None:
         baseline.update({"alpha": None, "Kp": None, "Kv": None, "xi1": None, "ultimate_bound_E": None,
@@ -192,7 +225,8 @@ def certificate(out: Outcome, command: str = "") -> dict:
             "rest_joint_limit_radius_E": _num(c.rest_radius),
             "parameters": {
                 name: {"nominal": float(nom), "lo": float(lo), "hi": float(hi)}
-                for name, nom, lo, hi in zip(out.arm.box.names, out.arm.box.nominal, out.arm.box.lo, out.arm.box.hi)
+                for name, nom, lo, hi in zip(out.arm.box.names, out.arm.box.nominal, out.arm.box.lo,
+                                             out.arm.box.hi, strict=True)
                 if hi > lo
             },
         },
@@ -209,28 +243,6 @@ def certificate(out: Outcome, command: str = "") -> dict:
     }
 
 
-CONDITIONS = [
-    ("rest", "the desired trajectory comes to rest (eq. 21)", "does not come to rest"),
-    ("gravity", "the static torque at the goal is known (eq. 22)", "gravity at the goal"),
-    ("coulomb", "no Coulomb friction (F = 0)", "Coulomb"),
-    ("disturbance", "no disturbance torque (F = 0)", "disturbance"),
-    ("viscous", "viscous friction known exactly (F compensated)", "viscous"),
-]
-
-
-def _conditions(t2) -> list[dict]:
-    """Each applicability condition of Theorem 2, met or not, with the reason when not."""
-    out = []
-    no_goal = any("does not come to rest" in r for r in t2.reasons)
-    for key, text, marker in CONDITIONS:
-        why = [r for r in t2.reasons if marker in r] if not t2.applicable else []
-        if key == "gravity" and no_goal:  # (22) is a condition at the goal: there is none
-            out.append({"condition": key, "text": text, "met": None, "why": "not evaluated: there is no goal"})
-            continue
-        out.append({"condition": key, "text": text, "met": not why, "why": why[0] if why else None})
-    return out
-
-
 def _rerun_version() -> str:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -243,9 +255,10 @@ def _rerun_version() -> str:
 def _simulation(out: Outcome) -> dict:
     c = out.campaign
     if c is None:
-        return {"runs": 0, "confirmed": None, "worst_E_tail": None, "recording": None, "note": out.simulation_note}
+        return {"runs": 0, "confirmed": None, "worst_E_tail": None, "recording": None,
+                "note": out.simulation_note}
     w = c.worst
-    ult = out.theorem1.ultimate_bound_E if out.theorem1 is not None else None
+    ult = _field(out.design, "ultimate_bound_E") if out.design is not None else None
     names = out.arm.box.names
     return {
         "runs": len(c.runs),
@@ -259,7 +272,7 @@ def _simulation(out: Outcome) -> dict:
             "max_y_over_envelope": _num(w.ratio),
         },
         "worst_E_from_rest": _num(c.worst_E_inside),
-        # certified ultimate bound on ||E|| / worst ||E|| seen in runs from y(0) = 0, which it covers for all t
+        # certified ultimate bound on ||E|| / worst ||E|| seen in runs from y(0) = 0 (covered for all t)
         "conservatism_ratio": _num(ult / c.worst_E_inside) if ult and c.worst_E_inside else None,
         "max_abs_torque": [float(x) for x in c.max_torque],
         # the per-joint bounds the runs were held to: the certified torque bounds, when limits were given

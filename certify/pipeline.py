@@ -18,9 +18,17 @@ from .bounds import Budget, Constants, estimate_constants, operating_set
 from .bounds.rigorous import BBSettings, rigorous_constants
 from .model import DesiredTrajectory, PlanarArm, desired_trajectory, parameter_box
 from .spec.types import Spec
-from .synthesis import AlphaPoint, Design, best_alpha_for_gains, evaluate_design, synthesize
-from .theorems import Baseline, Theorem1, Theorem2, baseline, theorem1, theorem2
-from .theorems.baseline import limits_for_given
+from .synthesis import (
+    AlphaPoint,
+    Baseline,
+    Design,
+    baseline,
+    best_alpha_for_gains,
+    evaluate_design,
+    limits_for_given,
+    synthesize,
+)
+from .theorems import Theorem1, Theorem2, theorem2
 
 if TYPE_CHECKING:  # simulation imports Pinocchio: loaded only when a campaign runs
     from .simulation.campaign import Campaign
@@ -69,11 +77,11 @@ class Outcome:
         return 0 if self.verdict == "certified" and self.requirements_met else 1
 
 
-def _requirements(spec: Spec, t1: Theorem1 | None, t2: Theorem2 | None) -> tuple[Requirement, ...]:
+def _requirements(spec: Spec, design: Design | None, t2: Theorem2 | None) -> tuple[Requirement, ...]:
     out = []
     req = spec.requirements
     if req.tracking_error is not None:
-        achieved = t1.ultimate_bound_E if t1 is not None and t1.certifies else None
+        achieved = design.ultimate.ultimate_E if design is not None and design.ok else None
         met = achieved is not None and math.isfinite(achieved) and achieved <= req.tracking_error
         out.append(Requirement("tracking_error", req.tracking_error, achieved, met))
     if req.asymptotic is not None:
@@ -138,15 +146,15 @@ def run(
 
     t = time.perf_counter()
     say("theorems: Theorem 1, Theorem 2, baseline of [6]")
-    t1 = theorem1(design) if design is not None else None
-    t2 = theorem2(spec, traj, constants, design) if design is not None else None
+    t1 = design.ultimate if design is not None else None
+    t2 = theorem2(spec, traj, constants, design.ultimate, design.ok) if design is not None else None
     base = baseline(constants, n, base_limits, ctrl.alpha_range, spec.initial_error)
     timings["theorems"] = time.perf_counter() - t
 
     if design is None:
         verdict, reason = "not_certified", "no gains within the limits give a Theorem 1 certificate at any alpha"
-    elif not t1.certifies:
-        verdict, reason = "not_certified", t1.reasons[0] if t1.reasons else "Theorem 1 does not hold"
+    elif not design.ok:
+        verdict, reason = "not_certified", design.reasons[0] if design.reasons else "Theorem 1 does not hold"
     elif fast:
         verdict, reason = "estimated", "--fast: the constants are sampled, not proven"
     elif not constants.rigorous:
@@ -181,5 +189,5 @@ def run(
     timings["total"] = time.perf_counter() - t0
     return Outcome(
         spec, fast, arm, traj, constants, design, search, t1, t2, base,
-        _requirements(spec, t1, t2), verdict, reason, timings, campaign, note,
+        _requirements(spec, design, t2), verdict, reason, timings, campaign, note,
     )

@@ -1,5 +1,11 @@
-"""Imports point only upstream along spec -> model -> bounds -> synthesis -> theorems -> simulation -> report
-(STYLE.md): a stage never reaches into a later one."""
+"""Imports point only upstream along spec -> model -> bounds -> theorems -> synthesis -> simulation -> report
+(STYLE.md): a stage never reaches into a later one.
+
+The theorems come before synthesis. Given gains, they are the proof (Lemma (16), Theorems 1 and 2, the
+torque bound); synthesis searches for the gains the theorems rate best (it ranks designs by Theorem 1, and
+its torque fixed point needs Theorem 1's envelope), so it calls them, never the other way round. The
+pipeline still runs bounds -> synthesis -> theorems: the order of the work is not the order of the imports.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +13,7 @@ import ast
 from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "certify"
-ORDER = ["errors", "workers", "spec", "model", "bounds", "synthesis", "theorems", "simulation", "report"]
+ORDER = ["errors", "workers", "spec", "model", "bounds", "theorems", "synthesis", "simulation", "report"]
 TOP = {"pipeline", "certificate", "cli", "regenerate", "output", "replay", "__init__", "__main__"}
 
 
@@ -15,11 +21,12 @@ def _stage(module: str) -> str:
     return module.split(".")[1] if module.count(".") >= 1 else module
 
 
-def _imports(path: Path) -> list[str]:
+def _imports(path: Path, source: str | None = None) -> list[str]:
+    """The certify modules ``path`` imports (``source``: parse this text as if it were the file's)."""
     mod_parts = ["certify", *path.relative_to(PKG).with_suffix("").parts]
     pkg_parts = mod_parts[:-1] if path.name != "__init__.py" else mod_parts[:-1]
     out = []
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(ast.parse(path.read_text() if source is None else source)):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = pkg_parts[: len(pkg_parts) - node.level + 1]
@@ -31,9 +38,9 @@ def _imports(path: Path) -> list[str]:
     return out
 
 
-def _violations(path: Path, here: str) -> list[str]:
+def _violations(path: Path, here: str, source: str | None = None) -> list[str]:
     bad = []
-    for target in _imports(path):
+    for target in _imports(path, source):
         there = _stage(target)
         if there == "certify" or there == "__init__":
             continue  # the package root: __version__
@@ -52,7 +59,16 @@ def test_imports_point_upstream():
 
 
 def test_the_check_can_fail():
-    """A model module importing synthesis is caught (parsed from a real module path, not imported)."""
-    path = PKG / "model" / "planar.py"
-    assert _violations(path, "model") == []
+    """Downstream imports are caught (sources parsed at real module paths, never imported)."""
+    model = PKG / "model" / "__init__.py"
+    assert _violations(model, "model") == []
+    assert _violations(model, "model", "from ..synthesis import Design\n")  # the model reaching downstream
     assert _violations(PKG / "synthesis" / "search.py", "model")  # search.py imports bounds: above model
+    # theorem2.py as it was before the theorems moved upstream (it took a synthesis Design): now caught
+    theorem2 = PKG / "theorems" / "theorem2.py"
+    assert _violations(theorem2, "theorems") == []
+    assert _violations(theorem2, "theorems", "from ..synthesis.search import Design\n")
+    # the allowed direction: synthesis rates its designs with the theorems
+    search = PKG / "synthesis" / "search.py"
+    assert _violations(search, "synthesis") == []
+    assert _violations(search, "synthesis", "from ..theorems import theorem1\n") == []

@@ -34,7 +34,7 @@ def test_given_gains_and_alpha_are_used_as_given():
     assert np.array_equal(out.design.Kp, [[300, 10], [10, 250]])
     assert out.search == ()
     ev = np.linalg.eigvalsh(out.design.Kp)
-    assert out.theorem1.s3 <= min(0.5 * ev[0], 80.0) + 1e-9
+    assert out.theorem1.lemma.s3 <= min(0.5 * ev[0], 80.0) + 1e-9
 
 
 def test_given_gains_without_alpha_search_alpha():

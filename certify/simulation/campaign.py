@@ -91,10 +91,10 @@ class Bounds:
 
     @classmethod
     def of(cls, design, theorem1, rest_time: float | None) -> Bounds:
-        """The promises of a design (`certify.synthesis.Design`) whose Theorem 1 (`Theorem1Result`) holds;
-        ``rest_time`` when Theorem 2 holds."""
-        t1 = theorem1
-        return cls(design.alpha, design.Kp, design.Kv, t1.lambda_L, t1.lambda_U, t1.r1, t1.ultimate_bound_E,
+        """The promises of a design (`certify.synthesis.Design`) whose Theorem 1 (`certify.theorems.Theorem1`)
+        holds; ``rest_time`` when Theorem 2 holds."""
+        t1, lem = theorem1, theorem1.lemma
+        return cls(design.alpha, design.Kp, design.Kv, lem.lambda_L, lem.lambda_U, t1.r1, t1.ultimate_E,
                    rest_time, design.certified_torque)
 
 

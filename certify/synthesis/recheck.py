@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import ival
 import numpy as np
 
-from ..bounds.lemma import GainSpectrum, gain_spectrum
+from ..theorems import GainSpectrum, gain_spectrum
 
 __all__ = ["Recheck", "clean_gains", "recheck"]
 
@@ -42,7 +42,7 @@ def _symmetric_round(K: np.ndarray, digits: int = 7) -> np.ndarray:
 
 
 def clean_gains(K: np.ndarray, k_max: float) -> np.ndarray:
-    """Round to 7 significant digits, symmetrize exactly, and scale down until lambda_max <= k_max (verified)."""
+    """Round to 7 significant digits, symmetrize exactly, scale down until lambda_max <= k_max (verified)."""
     K = _symmetric_round(np.asarray(K, float))
     for _ in range(60):
         hi = gain_spectrum(K, K).kp_max[1]

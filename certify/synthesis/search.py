@@ -18,46 +18,50 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..bounds.constants import Constants
-from ..bounds.lemma import GainSpectrum, Lemma, Ultimate, lemma, torque_bound, ultimate
 from ..errors import SolverFailure
 from ..spec.types import Limits
+from ..theorems import GainSpectrum, Lemma, Theorem1, TorqueCheck, lemma, theorem1, torque_bound, torque_check
 from .recheck import Recheck, clean_gains, recheck
 from .sdp import GainProblem, Solved
 
-__all__ = ["Design", "AlphaPoint", "TorqueCheck", "evaluate_design", "synthesize", "best_alpha_for_gains"]
+__all__ = ["Design", "AlphaPoint", "evaluate_design", "synthesize", "best_alpha_for_gains"]
 
 Progress = Callable[[str], None]
 
 
 @dataclass(frozen=True)
-class TorqueCheck:
-    """Per-joint bound on |T_i| over the certified set against the limits."""
-
-    limits: tuple[float, ...]
-    bound: tuple[float, ...]
-    e_max: float
-    s_max: float
-    within: bool
-
-
-@dataclass(frozen=True)
 class Design:
-    """A controller (alpha, Kp, Kv) with its verified Lemma and Theorem 1 numbers."""
+    """A controller (alpha, Kp, Kv) with what the theorems prove of it.
+
+    ultimate : Theorem 1 (uniform ultimate boundedness) at these gains, with the Lemma (16) it used;
+    torque : the torque bound over Theorem 1's envelope (None without torque limits); recheck : the
+    independent re-check of a solver's gains (None for given gains evaluated directly).
+    """
 
     alpha: float
     Kp: np.ndarray
     Kv: np.ndarray
     source: str  # "synthesized" | "given"
-    lemma: Lemma
-    ultimate: Ultimate
+    ultimate: Theorem1
     torque: TorqueCheck | None
     recheck: Recheck | None
+
+    @property
+    def lemma(self) -> Lemma:
+        """The Lemma (16) Theorem 1 was proven from."""
+        return self.ultimate.lemma
 
     @property
     def ok(self) -> bool:
         """Theorem 1 holds, covers the initial error, and the torque stays within its limits."""
         torque_ok = self.torque is None or self.torque.within
         return self.ultimate.holds and self.ultimate.initial_error_covered and torque_ok
+
+    @property
+    def reasons(self) -> tuple[str, ...]:
+        """Why the design does not certify (empty when `ok`), in words: Theorem 1's, then the torque's."""
+        torque = (self.torque.why,) if self.torque is not None and self.torque.why is not None else ()
+        return self.ultimate.reasons + torque
 
     @property
     def certified_torque(self) -> tuple[float, ...] | None:
@@ -86,23 +90,13 @@ def evaluate_design(
     rc: Recheck | None = None,
     spectrum: GainSpectrum | None = None,
 ) -> Design:
-    """Verified Lemma, Theorem 1 and torque check for exact gains."""
+    """Verified Lemma, Theorem 1 and torque bound for exact gains (`certify.theorems`)."""
     if spectrum is None:
         rc_, spectrum = recheck(Kp, Kv, alpha, limits.kp_max, limits.kv_max, None)
         rc = rc if rc is not None else rc_
-    lem = lemma(constants, alpha, spectrum)
-    ult = ultimate(lem, constants.radius, constants.m1.bound, initial_error)
-    torque = None
-    if limits.torque is not None:
-        e = ult.envelope_E if ult.envelope_E is not None else math.inf
-        s = ult.envelope_S if ult.envelope_S is not None else math.inf
-        if math.isfinite(e) and math.isfinite(s):
-            tb = torque_bound(constants, alpha, Kp, Kv, e, s)
-            within = bool(np.all(np.isfinite(tb)) and np.all(tb <= np.array(limits.torque)))
-        else:
-            tb, within = np.full(len(Kp), math.inf), False
-        torque = TorqueCheck(tuple(limits.torque), tuple(float(x) for x in tb), e, s, within)
-    return Design(alpha, Kp, Kv, source, lem, ult, torque, rc)
+    t1 = theorem1(lemma(constants, alpha, spectrum), constants.radius, constants.m1.bound, initial_error)
+    torque = torque_check(constants, t1, Kp, Kv, tuple(limits.torque)) if limits.torque is not None else None
+    return Design(alpha, Kp, Kv, source, t1, torque, rc)
 
 
 def _rank(d: Design | None) -> tuple:
@@ -259,11 +253,13 @@ def synthesize(
     if len(grid_alphas) > 1:
         k = int(np.argmax([score(float(a)) for a in grid_alphas]))
         if score(float(grid_alphas[k])) > -math.inf:
-            _golden(score, float(grid_alphas[max(k - 1, 0)]), float(grid_alphas[min(k + 1, len(grid_alphas) - 1)]))
+            last = len(grid_alphas) - 1
+            _golden(score, float(grid_alphas[max(k - 1, 0)]), float(grid_alphas[min(k + 1, last)]))
     if not designs:
         if all(p.status.startswith("undecided") for p in points.values()):
             raise SolverFailure(
-                "the SDP solver left every alpha undecided: " + "; ".join(sorted({p.status for p in points.values()}))
+                "the SDP solver left every alpha undecided: "
+                + "; ".join(sorted({p.status for p in points.values()}))
             )
         return None, tuple(points[a] for a in sorted(points))
     best = max(designs.values(), key=lambda d: (_rank(d), -(d.ultimate.ultimate_E or math.inf)))

@@ -1,69 +1,160 @@
-"""Theorem 1: uniform ultimate boundedness (MATH.md section 3), as the certificate reports it."""
+"""Theorem 1: uniform ultimate boundedness (MATH.md section 3), from the Lemma, in verified arithmetic.
+
+Every number is the end that is safe for the proof: lower ends of margins and regions (r2, level_max,
+region_y), upper ends of everything that must be small (r1, ultimate bounds, envelopes, the invariant level).
+No inequality is decided on a non-finite number (`certify.theorems._verified`).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..synthesis.search import Design, TorqueCheck
+import ival
+
+from ._verified import INF, iv, level_max, not_finite, overflow
+from .lemma import Lemma
 
 __all__ = ["Theorem1", "theorem1"]
 
 
 @dataclass(frozen=True)
 class Theorem1:
-    """Theorem 1's verdict and numbers (proof-safe ends, see `certify.bounds.lemma`).
+    """Theorem 1 (uniform ultimate boundedness) for solutions with ``||y(0)|| <= initial_error``.
 
-    holds : xi1 > 0, real roots, and the ultimate set fits in the region where V*dot < 0;
-    certifies : holds, covers ``initial_error`` and (with torque limits) stays within them.
+    The sublevel sets ``{V* <= c}`` are invariant for ``lambda_U r1^2 < c < level_max``, where
+    ``level_max = min(lambda_L r2^2, lambda_min(Kp) radius^2 / 2)``: below it every state has
+    ``||y|| < r2`` (where V*dot < 0 beyond r1) and ``||E|| < radius`` (so q = q_d - E stays in the joint
+    box the constants were computed over; ``V* >= lambda_min(Kp) ||E||^2 / 2``).
+
+    Attributes
+    ----------
+    lemma : the Lemma (16) the theorem was proven from (its s3, xi0..xi2, lambda_L, lambda_U)
+    holds : xi1 > 0, real roots, and the ultimate set fits below ``level_max``
+    reasons : why it does not hold, or does not cover ``initial_error``, in words (empty when both are fine)
+    r1, r2 : roots of ``xi2 r^2 - xi1 r + xi0`` (r1 an upper, r2 a lower end; None without real roots;
+        r2 = inf when xi2 = 0)
+    level_max : the largest certified level of V*, J; region_y : ``sqrt(level_max / lambda_U)``, the
+        region of attraction in ``||y||``
+    ultimate_y : ``r1 / rho``; ultimate_E : ``r1 sqrt(2 lambda_U / lambda_min(Kp))``, rad
+    envelope_y, envelope_E, envelope_S : bounds on ||y||, ||E||, ||S|| for all t, from the invariant level
+        ``level = lambda_U max(initial_error, r1)^2``
+    initial_error_covered : holds, and ``level < level_max``
     """
 
+    lemma: Lemma
     holds: bool
-    certifies: bool
     reasons: tuple[str, ...]
-    s3: float
-    lambda2: float
-    xi0: float
-    xi1: float
-    xi2: float
     r1: float | None
     r2: float | None
-    lambda_L: float
-    lambda_U: float
-    ultimate_bound_y: float | None
-    ultimate_bound_E: float | None
-    region_of_attraction_y: float | None
-    initial_error_covered: bool
+    level_max: float | None
+    region_y: float | None
+    ultimate_y: float | None
+    ultimate_E: float | None
     envelope_y: float | None
-    torque: TorqueCheck | None
+    envelope_E: float | None
+    envelope_S: float | None
+    level: float | None
+    initial_error_covered: bool
 
 
-def theorem1(design: Design) -> Theorem1:
-    lem, ult = design.lemma, design.ultimate
-    reasons = list(ult.reasons)
-    if design.torque is not None and not design.torque.within:
-        over = [
-            f"joint {i + 1}: |T| <= {b:.4g} > {lim:g} N m"
-            for i, (b, lim) in enumerate(zip(design.torque.bound, design.torque.limits))
-            if not b <= lim
-        ]
-        reasons.append("torque limits not met over the certified set (" + "; ".join(over) + ")")
+def _not_proven(lem: Lemma, reason: str) -> Theorem1:
+    """Theorem 1 does not hold, for ``reason``: no root, region, bound or envelope."""
+    return Theorem1(lem, False, (reason,), None, None, None, None, None, None, None, None, None, None, False)
+
+
+def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theorem1:
+    """Theorem 1's certificate from the Lemma (MATH.md section 3).
+
+    Parameters
+    ----------
+    lem : Lemma
+        (16) at the design's alpha and gains.
+    radius : float, rad
+        ||E|| below which q = q_d - E stays in the joint box the constants cover (inf without joint limits).
+    m1 : float, kg m^2
+        The lower bound on inf lambda_min(M) (``V* >= m1 ||S||^2 / 2``).
+    initial_error : float
+        ||y(0)|| the certificate must cover.
+    """
+    inputs = {"xi0": lem.xi0, "xi1": lem.xi1, "xi2": lem.xi2, "s3": lem.s3, "lambda2": lem.lambda2,
+              "lambda_L": lem.lambda_L, "lambda_U": lem.lambda_U, "rho": lem.rho,
+              "lambda_min(Kp)": lem.kp_min, "lambda_max(Kp)": lem.kp_max,
+              "m1": m1, "initial_error": initial_error,
+              **{k: getattr(lem.betas, k) for k in ("beta0", "beta1", "beta2", "beta3", "beta4")}}
+    bad = not_finite(**inputs)
+    if bad is not None:
+        return _not_proven(lem, overflow(bad, inputs))
+    if not lem.xi1 > 0:
+        return _not_proven(lem, f"xi1 = {lem.xi1:.6g} <= 0: the gains do not dominate the uncertainty")
+    if not (lem.lambda_L > 0 and lem.kp_min > 0):  # (16a): V* positive definite
+        if not m1 > 0:
+            return _not_proven(lem, f"the lower bound on m1 = inf lambda_min(M) is {m1:.3g} <= 0, so V* is "
+                                    "not proven positive definite: its branch and bound stopped short (try a "
+                                    "larger --budget)")
+        return _not_proven(lem, "V* is not proven positive definite (lambda_min(Kp) not > 0)")
+    xi0, xi1, xi2 = iv(lem.xi0), iv(lem.xi1), iv(lem.xi2)
+    if lem.xi2 == 0.0:
+        r1 = xi0 / xi1
+        r2_lo = INF
+    else:
+        disc = xi1 * xi1 - 4.0 * xi0 * xi2  # real roots need xi1^2 > 4 xi0 xi2 (MATH.md section 3)
+        if not disc.inf > 0:
+            return _not_proven(lem, "xi1^2 <= 4 xi0 xi2: V*dot is nowhere negative (no real roots)")
+        root = ival.sqrt(disc)
+        r1 = 2.0 * xi0 / (xi1 + root)  # the small root, in the form that does not cancel
+        r2_lo = ((xi1 + root) / (2.0 * xi2)).inf
+    r1_hi = r1.sup
+    lam_U, lam_L, kp_min = iv(lem.lambda_U), iv(lem.lambda_L), iv(lem.kp_min)
+    top = level_max(lem.lambda_L, r2_lo, lem.kp_min, radius)
+    ultimate_level = (lam_U * ival.sqr(iv(r1_hi))).sup  # the ultimate set {V* <= lambda_U r1^2}
+    # r2 is infinite only when xi2 = 0, the largest level only when r2 and the joint box both are; anything
+    # else that is not finite is an overflow and proves nothing
+    derived = {"r1": r1_hi, "V* of the ultimate set": ultimate_level}
+    if lem.xi2 != 0.0:
+        derived["r2"] = r2_lo
+    if r2_lo != INF or radius != INF:
+        derived["the largest certified level"] = top
+    bad = not_finite(**derived)
+    if bad is not None or not r1_hi >= 0:
+        return _not_proven(lem, overflow(bad, derived) if bad else f"not proven: r1 = {r1_hi!r} < 0")
+    reasons: list[str] = []
+    holds = ultimate_level < top
+    if not holds:
+        by_r2 = (lam_L * ival.sqr(iv(min(r2_lo, 1e300)))).inf  # lambda_L r2^2
+        what = "the joint limits" if radius < INF and top < by_r2 else "r2"
+        reasons.append(
+            f"the ultimate set (V* <= {ultimate_level:.6g}) does not fit below the largest certified level "
+            f"{top:.6g} (limited by {what})"
+        )
+    region = INF if top == INF else ival.sqrt(iv(top) / lam_U).inf  # rho r2, or the joint box's
+    ult_y = (iv(r1_hi) / iv(lem.rho)).sup if lem.rho > 0 else INF  # ||y|| <= r1 / rho
+    ult_E = (iv(r1_hi) * ival.sqrt(2.0 * lam_U / kp_min)).sup  # ||E|| <= r1 sqrt(2 lambda_U / lambda_min(Kp))
+    level = lam_U * ival.sqr(iv(max(initial_error, r1_hi)))  # the invariant level of V*
+    env_y = ival.sqrt(level / lam_L).sup  # ||y(t)|| <= sqrt(level / lambda_L)
+    env_E = ival.sqrt(2.0 * level / kp_min).sup
+    env_S = ival.sqrt(2.0 * level / iv(m1)).sup if m1 > 0 else INF
+    covered = holds and level.sup < top
+    results = {"the ultimate bound on ||y||": ult_y, "the ultimate bound on ||E||": ult_E,
+               "the envelope on ||y||": env_y, "the envelope on ||E||": env_E, "the envelope on ||S||": env_S,
+               "the invariant level": level.sup}
+    bad = not_finite(**results)
+    if bad is not None:
+        return _not_proven(lem, overflow(bad, results))
+    if holds and not covered:
+        reasons.append(f"initial_error {initial_error:g} is not inside the region of attraction {region:.6g}")
     return Theorem1(
-        holds=ult.holds,
-        certifies=design.ok,
+        lemma=lem,
+        holds=holds,
         reasons=tuple(reasons),
-        s3=lem.s3,
-        lambda2=lem.lambda2,
-        xi0=lem.xi0,
-        xi1=lem.xi1,
-        xi2=lem.xi2,
-        r1=ult.r1,
-        r2=ult.r2,
-        lambda_L=lem.lambda_L,
-        lambda_U=lem.lambda_U,
-        ultimate_bound_y=ult.ultimate_y if ult.holds else None,
-        ultimate_bound_E=ult.ultimate_E if ult.holds else None,
-        region_of_attraction_y=ult.region_y if ult.holds else None,
-        initial_error_covered=ult.initial_error_covered,
-        envelope_y=ult.envelope_y if ult.holds else None,
-        torque=design.torque,
+        r1=r1_hi,
+        r2=r2_lo,
+        level_max=top,
+        region_y=region,
+        ultimate_y=ult_y,
+        ultimate_E=ult_E,
+        envelope_y=env_y,
+        envelope_E=env_E,
+        envelope_S=env_S,
+        level=level.sup,
+        initial_error_covered=covered,
     )

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from certify.bounds import Constants, operating_set
-from certify.bounds.lemma import Lemma
+from certify.theorems import Lemma
 from certify.model import control_torque
 
 REL = 1e-6  # sampling slack, relative: the constants are sampled sups (best seen + polishing)
@@ -53,7 +53,7 @@ class Problem:
     def of(name: str, outcome) -> Problem:
         lem = outcome.design.lemma if outcome.design is not None else None
         t2 = outcome.theorem2
-        rest = (t2.xi1, t2.xi2) if t2 is not None and t2.applicable and t2.xi1 is not None else None
+        rest = (t2.rest.xi1, t2.rest.xi2) if t2 is not None and t2.rest is not None else None
         return Problem(name, outcome, outcome.constants, lem, rest)
 
     def with_constants(self, **changes) -> Problem:

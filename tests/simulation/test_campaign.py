@@ -34,7 +34,7 @@ def test_campaign_confirms_the_certificate(slotine_campaign):
     assert len(c.runs) >= 6
     assert 0 < c.worst.ratio <= 1.0
     # runs from y(0) = 0 stay inside the certified ultimate bound on ||E||, and Theorem 2's runs converge
-    assert c.worst_E_inside <= out.theorem1.ultimate_bound_E
+    assert c.worst_E_inside <= out.theorem1.ultimate_E
     assert c.worst_E_tail < 1e-3
 
 

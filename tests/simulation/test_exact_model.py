@@ -30,7 +30,7 @@ simulation: {runs: 2, duration: 1.0}
 
 def test_a_zero_ultimate_bound_is_confirmed_not_broken_by_integration_noise():
     out = run(parse_spec(EXACT), fast=True, simulate=True)
-    assert out.theorem1.holds and out.theorem1.ultimate_bound_E < 1e-12
+    assert out.theorem1.holds and out.theorem1.ultimate_E < 1e-12
     assert out.campaign.confirmed and not out.campaign.violations
     worst = max(float(r.E_norm.max()) for r in out.campaign.runs if r.from_rest)
     assert worst < ABS_SLACK  # the noise the slack allows for, and no more

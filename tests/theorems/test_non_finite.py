@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from certify.bounds.constants import Betas
-from certify.bounds.lemma import Lemma, asymptotic, ultimate
+from certify.theorems import Lemma, asymptotic, theorem1
 from tests.conftest import fast_outcome
 
 POISON = st.sampled_from([math.inf, -math.inf, math.nan, 1e308 * 10])
@@ -29,7 +29,7 @@ def _lemma(xi0=1.0, xi1=3.0, xi2=1.0, lam_L=0.5, lam_U=2.0, kp_min=4.0) -> Lemma
 
 
 def test_the_healthy_lemma_holds():
-    u = ultimate(_lemma(), math.inf, 1.0, 0.1)
+    u = theorem1(_lemma(), math.inf, 1.0, 0.1)
     assert u.holds and u.initial_error_covered
 
 
@@ -46,25 +46,26 @@ def test_a_poisoned_number_never_holds(field, bad, radius):
         e0 = bad
     else:
         lem = dataclasses.replace(lem, **{field: bad})
-    u = ultimate(lem, radius, m1, e0)
+    u = theorem1(lem, radius, m1, e0)
     assert not u.holds and not u.initial_error_covered
     assert u.reasons and ("not a finite number" in u.reasons[0] or "<= 0" in u.reasons[0]
                           or "no real roots" in u.reasons[0]), u.reasons
 
 
 def test_xi2_zero_is_a_structural_infinity_and_still_proves():
-    u = ultimate(_lemma(xi2=0.0), math.inf, 1.0, 0.1)
+    u = theorem1(_lemma(xi2=0.0), math.inf, 1.0, 0.1)
     assert u.holds and u.r2 == math.inf and u.region_y == math.inf
 
 
 def test_outward_rounding_keeps_huge_but_finite_roots_sound():
     """ival encloses an overflowing product as [max double, inf]: the roots' safe ends stay valid."""
-    u = ultimate(_lemma(xi0=1e300, xi1=1e300, xi2=1e-300), math.inf, 1.0, 0.0)
+    u = theorem1(_lemma(xi0=1e300, xi1=1e300, xi2=1e-300), math.inf, 1.0, 0.0)
     assert u.holds and 1.0 <= u.r1 <= 2.0 and u.r2 > 1e300  # true roots ~1 and ~1e600
 
 
 def test_an_overflowing_level_is_not_proven():
-    u = ultimate(dataclasses.replace(_lemma(xi0=1e200, xi1=1e100, xi2=1e-300), lambda_U=1e300), math.inf, 1.0, 0.0)
+    lem = dataclasses.replace(_lemma(xi0=1e200, xi1=1e100, xi2=1e-300), lambda_U=1e300)
+    u = theorem1(lem, math.inf, 1.0, 0.0)
     assert not u.holds and "not a finite number" in u.reasons[0]
 
 

@@ -10,8 +10,7 @@ import numpy as np
 import pytest
 
 from certify.bounds.constants import Betas
-from certify.bounds.lemma import Lemma, ultimate
-from certify.theorems import applicability
+from certify.theorems import ConditionId, Lemma, applicability, theorem1
 from tests.conftest import fast_outcome
 
 
@@ -21,7 +20,7 @@ def _lemma(xi0, xi1, xi2, lam_L=0.5, lam_U=2.0, kp_min=4.0):
 
 
 def test_roots_enclose_the_closed_form():
-    u = ultimate(_lemma(1.0, 3.0, 1.0), math.inf, 1.0, 0.0)
+    u = theorem1(_lemma(1.0, 3.0, 1.0), math.inf, 1.0, 0.0)
     r1, r2 = (3 - math.sqrt(5)) / 2, (3 + math.sqrt(5)) / 2
     assert u.holds
     assert r1 <= u.r1 <= r1 * (1 + 1e-14) and r2 * (1 - 1e-14) <= u.r2 <= r2
@@ -32,39 +31,55 @@ def test_roots_enclose_the_closed_form():
 
 
 def test_no_real_roots_and_nonpositive_margin_do_not_hold():
-    assert not ultimate(_lemma(1.0, 1.0, 1.0), math.inf, 1.0, 0.0).holds  # xi1^2 < 4 xi0 xi2
-    assert not ultimate(_lemma(1.0, -1.0, 1.0), math.inf, 1.0, 0.0).holds
-    assert not ultimate(_lemma(1.0, 0.0, 0.0), math.inf, 1.0, 0.0).holds
+    assert not theorem1(_lemma(1.0, 1.0, 1.0), math.inf, 1.0, 0.0).holds  # xi1^2 < 4 xi0 xi2
+    assert not theorem1(_lemma(1.0, -1.0, 1.0), math.inf, 1.0, 0.0).holds
+    assert not theorem1(_lemma(1.0, 0.0, 0.0), math.inf, 1.0, 0.0).holds
 
 
 def test_linear_case_has_infinite_r2():
-    u = ultimate(_lemma(1.0, 4.0, 0.0), math.inf, 1.0, 0.0)
+    u = theorem1(_lemma(1.0, 4.0, 0.0), math.inf, 1.0, 0.0)
     assert u.holds and u.r2 == math.inf and u.r1 == pytest.approx(0.25)
 
 
 def test_joint_limits_cap_the_certified_level():
-    free = ultimate(_lemma(1.0, 3.0, 0.1), math.inf, 1.0, 0.0)
-    capped = ultimate(_lemma(1.0, 3.0, 0.1), 0.5, 1.0, 0.0)  # ||E|| < 0.5 keeps q in the box
+    free = theorem1(_lemma(1.0, 3.0, 0.1), math.inf, 1.0, 0.0)
+    capped = theorem1(_lemma(1.0, 3.0, 0.1), 0.5, 1.0, 0.0)  # ||E|| < 0.5 keeps q in the box
     assert capped.level_max == pytest.approx(0.5 * 4.0 * 0.25)
     assert capped.region_y < free.region_y
-    assert not ultimate(_lemma(1.0, 3.0, 0.1), 0.05, 1.0, 0.0).holds  # ultimate set leaves the box
+    assert not theorem1(_lemma(1.0, 3.0, 0.1), 0.05, 1.0, 0.0).holds  # ultimate set leaves the box
 
 
 def test_initial_error_coverage():
-    u = ultimate(_lemma(1.0, 3.0, 1.0), math.inf, 1.0, 0.1)
+    u = theorem1(_lemma(1.0, 3.0, 1.0), math.inf, 1.0, 0.1)
     assert u.initial_error_covered
-    assert not ultimate(_lemma(1.0, 3.0, 1.0), math.inf, 1.0, 10.0).initial_error_covered
+    assert not theorem1(_lemma(1.0, 3.0, 1.0), math.inf, 1.0, 10.0).initial_error_covered
+
+
+def _met(conditions) -> dict[ConditionId, bool | None]:
+    return {c.id: c.met for c in conditions}
+
+
+def _unmet(conditions) -> tuple[str, ...]:
+    """The words of each condition that is not met: what Theorem 2 reports as its reasons."""
+    return tuple(c.why for c in conditions if c.met is False)
 
 
 def test_theorem2_applicability_per_problem():
     sl = fast_outcome("slotine-li-2link")
     assert sl.theorem2.applicable and sl.theorem2.holds
+    assert all(c.met is True and c.why is None for c in sl.theorem2.conditions)
     p2 = fast_outcome("planar2-payload")
     assert not p2.theorem2.applicable
     assert any("does not come to rest" in r for r in p2.theorem2.reasons)
+    assert _met(p2.theorem2.conditions)[ConditionId.REST] is False
     p3 = fast_outcome("planar3-coulomb")
     reasons = " ".join(p3.theorem2.reasons)
     assert "Coulomb" in reasons and "disturbance" in reasons
+    assert _met(p3.theorem2.conditions) == {
+        ConditionId.REST: False, ConditionId.GRAVITY: None,  # (22) is a condition at a goal there is not
+        ConditionId.COULOMB: False, ConditionId.DISTURBANCE: False, ConditionId.VISCOUS: True,
+    }
+    assert p3.theorem2.reasons == _unmet(p3.theorem2.conditions) and p3.theorem2.rest is None
 
 
 def test_theorem2_reasons_for_gravity_and_viscous():
@@ -76,12 +91,17 @@ def test_theorem2_reasons_for_gravity_and_viscous():
 
     traj = desired_trajectory(spec.trajectory, 2)
     c = dataclasses.replace(p2.constants, goal_gravity=dataclasses.replace(p2.constants.g_u, bound=1.0))
-    assert any("gravity at the goal" in r for r in applicability(spec, traj, c))
-    measured = dataclasses.replace(spec, controller=dataclasses.replace(spec.controller, gravity_at_goal="measured"))
-    assert not applicability(measured, traj, c)
-    fr = dataclasses.replace(spec.robot.friction, viscous=(Uncertain(0.1, 0.0, 0.2, Fraction(0), Fraction(1, 5)), Uncertain.exact(0)))
+    assert any("gravity at the goal" in r for r in _unmet(applicability(spec, traj, c)))
+    assert _met(applicability(spec, traj, c))[ConditionId.GRAVITY] is False
+    ctrl = dataclasses.replace(spec.controller, gravity_at_goal="measured")
+    measured = dataclasses.replace(spec, controller=ctrl)
+    assert not _unmet(applicability(measured, traj, c))
+    assert all(x.met is True for x in applicability(measured, traj, c))
+    viscous = (Uncertain(0.1, 0.0, 0.2, Fraction(0), Fraction(1, 5)), Uncertain.exact(0))
+    fr = dataclasses.replace(spec.robot.friction, viscous=viscous)
     vis = dataclasses.replace(measured, robot=dataclasses.replace(spec.robot, friction=fr))
-    assert any("viscous" in r for r in applicability(vis, traj, c))
+    assert any("viscous" in r for r in _unmet(applicability(vis, traj, c)))
+    assert [x.id for x in applicability(vis, traj, c) if not x.met] == [ConditionId.VISCOUS]
 
 
 def test_requirements_and_exit_codes():
@@ -91,7 +111,8 @@ def test_requirements_and_exit_codes():
     assert req["tracking_error"].met == (req["tracking_error"].achieved <= 0.1)
     certified = dataclasses.replace(p2, verdict="certified")
     assert certified.exit_code == 0
-    unmet = dataclasses.replace(certified, requirements=(dataclasses.replace(req["tracking_error"], met=False),))
+    unmet_req = dataclasses.replace(req["tracking_error"], met=False)
+    unmet = dataclasses.replace(certified, requirements=(unmet_req,))
     assert unmet.exit_code == 1
 
 
@@ -104,7 +125,7 @@ def test_not_certified_when_margin_cannot_dominate():
     ctrl = dataclasses.replace(p2.spec.controller, limits=Limits(0.5, 0.5, None))
     out = run(dataclasses.replace(p2.spec, controller=ctrl), fast=True)
     assert out.verdict == "not_certified" and out.exit_code == 1
-    assert out.theorem1 is None or not out.theorem1.certifies
+    assert out.design is None or not out.design.ok
 
 
 def test_certificate_json_has_every_field(problem):
