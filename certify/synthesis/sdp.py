@@ -84,7 +84,7 @@ class GainProblem:
         self.soft = cp.Problem(cp.Minimize(up + uv), keep + [up * eye - Kp >> 0, uv * eye - Kv >> 0])
 
     def _solve(self, prob: cp.Problem) -> str:
-        """Solve with Clarabel, retrying once with other settings; return "ok", "infeasible" or "undecided"."""
+        """Solve with Clarabel, retrying once with other settings: "ok", "infeasible" or "undecided"."""
         attempts = ({}, {"chordal_decomposition_enable": False, "max_iter": 400})
         last = "undecided"
         for opts in attempts:
@@ -101,8 +101,9 @@ class GainProblem:
         return last
 
     def _gains(self) -> tuple[np.ndarray, np.ndarray]:
-        Kp = np.asarray(self.Kp.value, float) if not self.scalar else float(self._vars[0].value) * np.eye(self.n)
-        Kv = np.asarray(self.Kv.value, float) if not self.scalar else float(self._vars[1].value) * np.eye(self.n)
+        eye = np.eye(self.n)
+        Kp = np.asarray(self.Kp.value, float) if not self.scalar else float(self._vars[0].value) * eye
+        Kv = np.asarray(self.Kv.value, float) if not self.scalar else float(self._vars[1].value) * eye
         return Kp, Kv
 
     def solve(
