@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from certify import cli
+from tests._procs import wait_for_children
 from tests.conftest import ROOT
 
 SLOTINE = ROOT / "problems" / "slotine-li-2link.yaml"
@@ -177,12 +178,12 @@ def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
                          text=True, start_new_session=True)
     lines = []
     deadline = time.time() + 120
-    while time.time() < deadline:  # wait until the forked branch and bound runs
+    while time.time() < deadline:  # wait until c_u's branch and bound, the one that forks, has started
         line = p.stderr.readline()
         lines.append(line)
         if "rigorous: c_u" in line or not line:
             break
-    time.sleep(2.0)
+    assert wait_for_children(p.pid), "no worker process started: " + "".join(lines)[-2000:]
     os.killpg(p.pid, signal.SIGINT)
     _, err = p.communicate(timeout=60)
     err = "".join(lines) + err

@@ -30,11 +30,22 @@ def test_tables_are_well_formed(problem):
 
 
 def test_user_text_cannot_break_the_report():
+    """Pipes in the description stay prose, as written: GitHub's parser sees the same tables as with a
+    benign description, and the description's own paragraph (tests/report/test_hostile.py: the full corpus)."""
+    import cmarkgfm
+    from cmarkgfm.cmark import Options
+
     out = fast_outcome("planar2-payload")
-    cert = certificate(out)
-    cert["description"] = "a | b || c"
-    md = render_markdown(cert)
-    assert "a | b || c" in md  # prose outside tables is left as written
+
+    def rendered(description: str) -> str:
+        cert = certificate(out)
+        cert["description"] = description
+        return cmarkgfm.markdown_to_html_with_extensions(
+            render_markdown(cert), options=Options.CMARK_OPT_UNSAFE, extensions=["table", "autolink"])
+
+    plain, piped = rendered("plain words"), rendered("a | b || c\n|---|---|")
+    assert "<p>a | b || c<br />\n|---|---|</p>" in piped.replace("\\", "")
+    assert piped.count("<table") == plain.count("<table") and piped.count("<tr") == plain.count("<tr")
 
 
 def _html(problem, **change):

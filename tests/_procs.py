@@ -1,0 +1,34 @@
+"""Processes seen through /proc (Linux): a test waits for a readiness signal, never for a guessed sleep."""
+
+from __future__ import annotations
+
+import os
+import time
+
+
+def children(pid: int) -> list[int]:
+    """Living (not zombie) child processes of ``pid``."""
+    out = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/stat", "rb") as f:
+                text = f.read().decode("ascii", "replace")
+        except OSError:
+            continue
+        state, ppid = text[text.rindex(")") + 2:].split()[:2]
+        if int(ppid) == pid and state != "Z":
+            out.append(int(d))
+    return out
+
+
+def wait_for_children(pid: int, timeout: float = 60.0) -> list[int]:
+    """The children of ``pid`` once it has some (worker processes started), or [] after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        kids = children(pid)
+        if kids:
+            return kids
+        time.sleep(0.05)
+    return []
