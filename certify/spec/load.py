@@ -402,7 +402,7 @@ def _uncertain(node: Any, path: str, rng: Range = _ANY) -> Uncertain:
     if lo not in rng or hi not in rng:
         whole = "" if lo == hi else f": every value of the range [{float(lo):g}, {float(hi):g}] must be"
         raise _Invalid(path, f"{_expected(rng)}{whole}", node)
-    return Uncertain(float(nominal), float(lo), float(hi), lo, hi)
+    return Uncertain(float(nominal), float(lo), float(hi), lo, hi, nominal)
 
 
 def _vector(node: Any, path: str, n: int, item: Callable[[Any, str], T]) -> tuple[T, ...]:

@@ -34,7 +34,8 @@ class Uncertain:
 
     ``nominal`` is the value the controller's model uses (the known part, subscript k). ``lo_exact`` and
     ``hi_exact`` are the exact rationals of the decimals the user wrote, so rigorous bounds can enclose
-    them outward; ``lo``/``hi``/``nominal`` are the nearest doubles.
+    them outward; ``lo``/``hi``/``nominal`` are the nearest doubles. ``nominal_exact`` is the nominal the
+    user wrote, exactly (None when built by hand from doubles: then the double is the number meant).
     """
 
     nominal: float
@@ -42,11 +43,12 @@ class Uncertain:
     hi: float
     lo_exact: Fraction
     hi_exact: Fraction
+    nominal_exact: Fraction | None = None
 
     @staticmethod
     def exact(value: float | Fraction) -> Uncertain:
         q = Fraction(value)
-        return Uncertain(float(q), float(q), float(q), q, q)
+        return Uncertain(float(q), float(q), float(q), q, q, q)
 
     @property
     def is_exact(self) -> bool:
