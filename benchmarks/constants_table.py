@@ -22,9 +22,9 @@ import numpy as np
 from flint import arb
 
 from certify.bounds import Budget, estimate_constants, operating_set
-from certify.bounds.regressor import Backend, M_coefficients, angle_tables, dM_coefficients
 from certify.bounds.rigorous import BBSettings, rigorous_constants
-from certify.model import PlanarArm, desired_trajectory, parameter_box
+from certify.model import desired_trajectory, manipulator_for
+from certify.model.planar.regressor import Backend, M_coefficients, angle_tables, dM_coefficients
 from certify.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +39,7 @@ def constants_table(budget: int, only: str | None = None) -> None:
         if only is not None and path.stem != only:
             continue
         spec = load_spec(path)
-        arm = PlanarArm(parameter_box(spec.robot))
+        arm = manipulator_for(spec.robot)
         tr = desired_trajectory(spec.trajectory, spec.robot.n)
         op = operating_set(spec.robot, tr)
         t = time.perf_counter()
@@ -67,7 +67,7 @@ def throughput(boxes: int) -> None:
     L = [0.4, 0.35, 0.25]
     t = time.perf_counter()
     q = [ival.Interval(lo[:, i].copy(), hi[:, i].copy()) for i in range(n)]
-    Liv = [ival.Interval(x, x) for x in L]  # scalars, as in certify.bounds.rigorous
+    Liv = [ival.Interval(x, x) for x in L]  # scalars, as in certify.model.planar.intervals
     C, S = angle_tables(q, IV)
     M_coefficients(C, S, Liv, IV)
     dM_coefficients(C, S, Liv, IV)
@@ -90,7 +90,7 @@ def throughput(boxes: int) -> None:
 def parallel(problem: str, budget: int) -> None:
     """The same enclosures with the branch and bound's batches evaluated in 1 and in 2 processes."""
     spec = load_spec(ROOT / "problems" / f"{problem}.yaml")
-    arm = PlanarArm(parameter_box(spec.robot))
+    arm = manipulator_for(spec.robot)
     tr = desired_trajectory(spec.trajectory, spec.robot.n)
     op = operating_set(spec.robot, tr)
     sampled = estimate_constants(spec, arm, tr, op, budget=Budget())

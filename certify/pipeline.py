@@ -16,7 +16,7 @@ import numpy as np
 
 from .bounds import Budget, Constants, estimate_constants, operating_set
 from .bounds.rigorous import BBSettings, rigorous_constants
-from .model import DesiredTrajectory, PlanarArm, desired_trajectory, parameter_box
+from .model import DesiredTrajectory, Manipulator, desired_trajectory, manipulator_for
 from .spec.types import Spec
 from .synthesis import (
     AlphaPoint,
@@ -52,7 +52,7 @@ class Outcome:
 
     spec: Spec
     fast: bool
-    arm: PlanarArm
+    arm: Manipulator
     trajectory: DesiredTrajectory
     constants: Constants
     design: Design | None
@@ -110,7 +110,7 @@ def run(
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     n = spec.robot.n
-    arm = PlanarArm(parameter_box(spec.robot))
+    arm = manipulator_for(spec.robot)
     traj = desired_trajectory(spec.trajectory, n)
     opset = operating_set(spec.robot, traj)
     timings["model"] = time.perf_counter() - t0

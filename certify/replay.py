@@ -444,9 +444,10 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
         raise InternalError(f"reading the spec {cx.spec} failed inside certify ({exc.__class__.__name__}); "
                             f"run `certify check {cx.spec}`") from None
 
-    from .model import PlanarArm, desired_trajectory, parameter_box
+    from .model import desired_trajectory, manipulator_for
 
-    box = parameter_box(spec.robot)
+    arm = manipulator_for(spec.robot)
+    box = arm.box
     n = spec.robot.n
     if cx.n != n:
         c.fail("controller.Kp", f"{cx.n} x {cx.n} gains, but the spec's arm has {n} links")
@@ -476,6 +477,6 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
     fr = spec.robot.friction
     duration = spec.simulation.duration
     saved = RunSpec(cx.run, np.array(cx.theta), np.array(cx.y0), cx.adversarial_friction)
-    run = simulate(saved, PlanarArm(box), traj, bounds, duration, np.array(fr.coulomb, float), float(fr.disturbance),
+    run = simulate(saved, arm, traj, bounds, duration, np.array(fr.coulomb, float), float(fr.disturbance),
                    spec.controller.gravity_at_goal == "measured")
     return ReplayResult(cx, run, duration, changed)

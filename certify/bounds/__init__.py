@@ -1,5 +1,15 @@
-"""Model + operating set -> the constants of the Lemma (sampled now; rigorous enclosures next) and the
-Lemma's inequalities in verified arithmetic."""
+"""Manipulator + operating set -> the constants of the Lemma (MATH.md section 2), sampled and then rigorous.
+
+    constants.py            `Bound`, `Constants`, the betas of (13)
+    operating_set.py        the joint box and the radii the constants hold over
+    sampling.py, estimate.py  sampled constants (the best value seen; never a proof)
+    rigorous.py             rigorous constants, assembled from the named evaluators below
+    evaluators.py           what each constant's search evaluates on a box (through `Enclosures` only)
+    directions.py           unit directions as cube-face patches (c_u, c'_u)
+    feedforward.py, trajectory_constants.py, friction.py   the torque rows, v_d and lambda3, f_d f_s t_d
+    jobs.py, branch_and_bound.py   the searches: budget, forked workers, best-first branch and bound
+    verified.py, rounding.py  verified linear algebra and outward rounding of single numbers
+"""
 
 from .constants import Betas as Betas
 from .constants import Bound as Bound

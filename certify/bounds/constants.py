@@ -1,9 +1,10 @@
 """The constants of the paper's Lemma (MATH.md section 2) and the betas of (13) built from them.
 
 Every constant is a `Bound`: ``sampled`` is the best value seen by sampling (a lower estimate of a sup, an
-upper estimate of the inf m1) and ``bound`` the value a proof uses. Until the rigorous enclosures exist
-(branch and bound over interval boxes), ``bound == sampled`` and ``rigorous`` is False: such constants
-make a verdict "estimated", never "certified".
+upper estimate of the inf m1) and ``bound`` the value a proof uses. Sampled constants
+(`certify.bounds.estimate`) have ``bound == sampled`` and ``rigorous`` False: such constants make a verdict
+"estimated", never "certified"; `certify.bounds.rigorous` replaces each ``bound`` by an enclosure valid in
+exact arithmetic (interval branch and bound) and sets ``rigorous``.
 """
 
 from __future__ import annotations

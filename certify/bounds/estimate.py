@@ -4,7 +4,10 @@ Each constant is a sup of a batched function over a box of search variables
 ``z = [joint angles that matter, uncertain parameters, direction v]``; `certify.bounds.sampling.maximize`
 does the search. Structure used (each fact is tested): M and Vm do not depend on the first joint angle
 (rotating the whole arm changes no distance), Vm_u(q, v) is linear in v (so sups over unit v are sups of
-``||.|| / ||v||`` over a box of v), and G depends on every joint angle.
+``||.|| / ||v||`` over a box of v). Which joint angles and which parameters each quantity depends on is
+the manipulator's to say (`Manipulator.inertial_joints`, ``gravity_joints``, ``inertial_parameters``,
+``gravity_parameters``: for a planar arm, M and Vm ignore the first joint angle, since rotating the whole arm
+changes no distance, and G depends on every joint angle).
 """
 
 from __future__ import annotations
@@ -14,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model.manipulator import Manipulator
 from ..model.parameters import ParameterBox
-from ..model.planar import PlanarArm
 from ..model.trajectory import DesiredTrajectory
 from ..spec.types import Spec
 from .constants import Bound, Constants
@@ -31,7 +34,7 @@ Progress = Callable[[str], None]
 class SearchSpace:
     """How ``z`` maps to ``(q, theta, v)``: which joints, which parameters, whether a direction follows."""
 
-    arm: PlanarArm
+    arm: Manipulator
     joints: np.ndarray  # indices of the joint angles searched (others are 0)
     params: np.ndarray  # indices of theta searched (others nominal)
     with_v: bool
@@ -77,9 +80,9 @@ class SearchSpace:
         return out
 
 
-def _uncertain(box: ParameterBox, groups: list[slice | int]) -> np.ndarray:
-    idx = np.concatenate([np.arange(box.size)[g].ravel() for g in groups])
-    return np.array(sorted(i for i in idx if box.hi[i] > box.lo[i]), dtype=int)
+def _uncertain(box: ParameterBox, indices: tuple[int, ...]) -> np.ndarray:
+    """The uncertain ones among ``indices``, increasing."""
+    return np.array(sorted(i for i in indices if box.hi[i] > box.lo[i]), dtype=int)
 
 
 def _spectral(A: np.ndarray) -> np.ndarray:
@@ -98,12 +101,13 @@ def _sup(
 
     res = maximize(g, space.lo, space.hi, space.vertex_dims, budget=b, rng=rng)
     value = sign * res.value
-    return Bound(value, value, False, f"sampled{what}: {res.description}", space.describe(res.argmax), res.evaluations)
+    return Bound(value, value, False, f"sampled{what}: {res.description}", space.describe(res.argmax),
+                 res.evaluations)
 
 
 def estimate_constants(
     spec: Spec,
-    arm: PlanarArm,
+    arm: Manipulator,
     trajectory: DesiredTrajectory,
     opset: OperatingSet,
     *,
@@ -121,13 +125,14 @@ def estimate_constants(
     say = progress or (lambda _msg: None)
     box, n = arm.box, arm.n
     theta_k = arm.theta_k
-    rest = list(range(1, n))  # M and Vm do not depend on q_1
-    inertial = _uncertain(box, [box.length, box.mass, box.com_x, box.com_y, box.inertia, box.payload])
-    gravitational = _uncertain(box, [box.length, box.mass, box.com_x, box.com_y, box.payload, box.gravity])
+    rest = list(arm.inertial_joints)  # the joints M and Vm depend on
+    inertial = _uncertain(box, arm.inertial_parameters)
+    gravitational = _uncertain(box, arm.gravity_parameters)
+    all_q = np.array(arm.gravity_joints, dtype=int)  # the joints G depends on
     jb = opset.joint_box
     M_space = SearchSpace(arm, np.array(rest, dtype=int), inertial, False, jb)
     V_space = SearchSpace(arm, np.array(rest, dtype=int), inertial, True, jb)
-    G_space = SearchSpace(arm, np.arange(n), gravitational, False, jb)
+    G_space = SearchSpace(arm, all_q, gravitational, False, jb)
 
     say("constants: m1, m2, m3 (inertia)")
     m1 = _sup(M_space, lambda q, th, v: np.linalg.eigvalsh(arm.M(q, th))[:, 0], budget, rng, sign=-1.0)
@@ -178,7 +183,7 @@ def estimate_constants(
         )
 
     fric = spec.robot.friction
-    vis = box.viscous
+    vis = list(box.viscous)
     f_d = float(np.max(np.maximum(box.hi[vis] - theta_k[vis], theta_k[vis] - box.lo[vis]))) if n else 0.0
     f_s = float(np.linalg.norm(fric.coulomb))
     exact_traj = trajectory.spec.kind in ("point-to-point", "bounds")
@@ -189,11 +194,13 @@ def estimate_constants(
         say("constants: feedforward torque bounds")
         known_q = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), False, jb)
         known_v = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), True, jb)
-        known_g = SearchSpace(arm, np.arange(n), np.array([], dtype=int), False, jb)
+        known_g = SearchSpace(arm, all_q, np.array([], dtype=int), False, jb)
         small = Budget(20_000, 5_000, 2, 1)
         rows_M, rows_V, rows_G = [], [], []
         for i in range(n):
-            rows_M.append(_sup(known_q, lambda q, th, v, i=i: np.linalg.norm(arm.M(q, th)[:, i], axis=-1), small, rng))
+            rows_M.append(
+                _sup(known_q, lambda q, th, v, i=i: np.linalg.norm(arm.M(q, th)[:, i], axis=-1), small, rng)
+            )
             with np.errstate(invalid="ignore", divide="ignore"):
                 rows_V.append(
                     _sup(

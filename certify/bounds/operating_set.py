@@ -10,14 +10,16 @@ trajectory (``||E||_inf <= ||E||``). MATH.md section 3 asks to replace r2 by ``m
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..model.trajectory import DesiredTrajectory
 from ..spec.types import PlanarRobot
+from .verified import point
 
-__all__ = ["OperatingSet", "operating_set"]
+__all__ = ["OperatingSet", "operating_set", "rigorous_radius"]
 
 
 @dataclass(frozen=True)
@@ -31,6 +33,7 @@ class OperatingSet:
 
 
 def operating_set(robot: PlanarRobot, trajectory: DesiredTrajectory) -> OperatingSet:
+    """The joint box and the radii of the module docstring, in floating point (the sampled constants')."""
     n = robot.n
     if robot.joint_limits is None:
         box = np.tile([-np.pi, np.pi], (n, 1))
@@ -42,3 +45,17 @@ def operating_set(robot: PlanarRobot, trajectory: DesiredTrajectory) -> Operatin
     if trajectory.goal is not None:
         rest = float(np.min(np.minimum(trajectory.goal - box[:, 0], box[:, 1] - trajectory.goal)))
     return OperatingSet(box, True, max(radius, 0.0), max(rest, 0.0))
+
+
+def rigorous_radius(robot: PlanarRobot, trajectory: DesiredTrajectory, value: float, goal: bool) -> float:
+    """The joint-limit radius (``goal``: the rest radius) recomputed with outward rounding (a lower bound)."""
+    jl = robot.joint_limits
+    if jl is None or not math.isfinite(value):
+        return value
+    box = trajectory.position_box if not goal else np.stack([trajectory.goal, trajectory.goal], 1)
+    r = math.inf
+    for (lo, hi), (tlo, thi) in zip(jl, box):
+        r = min(r, (point(np.array(tlo)) - point(np.array(lo))).inf,
+                (point(np.array(hi)) - point(np.array(thi))).inf)
+    # the position box itself was computed in floating point: keep a relative margin for its rounding
+    return max(float(r) * (1 - 1e-12) - 1e-15, 0.0)

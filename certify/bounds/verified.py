@@ -1,4 +1,5 @@
-"""Verified bounds on eigenvalues and norms of batches of interval matrices (NumPy arrays of `ival` intervals).
+"""Verified bounds on eigenvalues and norms of batches of interval matrices (NumPy arrays of `ival`
+intervals).
 
 For a symmetric interval matrix ``[A] = Ac +- R`` (midpoint and radius, R rounded up), Weyl's inequality gives
 ``|lambda_i(A) - lambda_i(Ac)| <= ||A - Ac||_2 <= rho(R) <= min(||R||_inf, ||R||_F)`` for every A in [A]
@@ -7,7 +8,8 @@ LAPACK and are then *proven*: ``Ac - s I`` is shown positive definite by a Chole
 interval arithmetic (all pivots positive), which proves ``lambda_min(Ac) > s``; where that fails the
 Gershgorin bound is used. Every result is a float on the safe side, for a whole batch at once.
 
-Shapes: matrices ``(..., n, n)``; results ``(...,)``.
+Shapes: matrices ``(..., n, n)``; results ``(...,)``. The interval primitives (`point`, `interval`,
+`cholesky_ok`) live in `certify.model.interval`, which the model's interval faces share; re-exported here.
 """
 
 from __future__ import annotations
@@ -15,16 +17,12 @@ from __future__ import annotations
 import ival
 import numpy as np
 
-__all__ = ["cholesky_ok", "interval", "point", "midrad", "lambda_bounds", "sym_norm_upper", "norm_upper", "vector_norm_upper"]
+from ..model.interval import cholesky_ok, interval, point
 
-
-def interval(lo: np.ndarray, hi: np.ndarray | None = None) -> ival.Interval:
-    lo = np.asarray(lo, float)
-    return ival.Interval(lo, lo if hi is None else np.asarray(hi, float))
-
-
-def point(x: np.ndarray) -> ival.Interval:
-    return interval(x)
+__all__ = [
+    "cholesky_ok", "interval", "point", "midrad", "lambda_bounds", "sym_norm_upper", "norm_upper",
+    "vector_norm_upper",
+]
 
 
 def midrad(A: ival.Interval) -> tuple[np.ndarray, np.ndarray]:
@@ -47,27 +45,6 @@ def _rho_upper(R: np.ndarray) -> np.ndarray:
         for j in range(n):
             fro = fro + ival.sqr(interval(R[..., i, j]))
     return np.minimum(rows.sup.max(axis=-1), ival.sqrt(fro).sup)
-
-
-def cholesky_ok(X: list[list[ival.Interval]], n: int, shape: tuple) -> np.ndarray:
-    """Whether interval Cholesky of the symmetric matrix X (nested lists) succeeds: proves X > 0."""
-    ok = np.ones(shape, bool)
-    L: list[list[ival.Interval | None]] = [[None] * n for _ in range(n)]
-    tiny = interval(np.full(shape, 1e-300))
-    for k in range(n):
-        piv = X[k][k]
-        for j in range(k):
-            piv = piv - ival.sqr(L[k][j])
-        good = piv.inf > 0
-        ok &= good
-        piv = interval(np.where(good, piv.inf, tiny.inf), np.where(good, piv.sup, 1.0))
-        L[k][k] = ival.sqrt(piv)
-        for i in range(k + 1, n):
-            s = X[i][k]
-            for j in range(k):
-                s = s - L[i][j] * L[k][j]
-            L[i][k] = s / L[k][k]
-    return ok
 
 
 def _shifted(Ac: np.ndarray, s: np.ndarray, sign: float) -> list[list[ival.Interval]]:

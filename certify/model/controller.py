@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .planar import PlanarArm
+from .manipulator import Manipulator
 
 __all__ = ["control_torque"]
 
 
 def control_torque(
-    arm: PlanarArm,
+    arm: Manipulator,
     alpha: float,
     Kp: np.ndarray,
     Kv: np.ndarray,

@@ -1,8 +1,18 @@
-"""The parameter vector theta of a planar arm and its uncertainty box.
+"""The parameter vector theta of a manipulator and its uncertainty box (MATH.md sections 1 and 2).
 
-Layout (n links): ``[l_1..l_n, m_1..m_n, cx_1..cx_n, cy_1..cy_n, I_1..I_n, m_payload, g, fd_1..fd_n]``.
-Each entry is named by the spec key path it came from, so reports and counterexamples speak the user's
-language.
+Every entry is named by the spec key path it came from (``robot.links[1].mass``), so reports and
+counterexamples speak the user's language, and grouped by what it belongs to: one group per body (its
+geometric and inertial entries), the payload, gravity, and the viscous friction per joint. The layout of
+theta inside a group is the implementation's own (`certify.model.planar.layout` for planar arms); the rest of
+the house reads only the groups, the names and the box.
+
+Two kinds of numbers are kept side by side, because a proof needs both (MATH.md section 1):
+
+* ``nominal`` (theta_k) is what the controller runs: the doubles of its known part. Enclosures of the
+  controller's terms enclose these doubles, exactly.
+* ``lo_exact``, ``hi_exact`` (and ``nominal_exact``) are the rationals of the decimals the user wrote. The
+  true robot lies anywhere in ``[lo_exact, hi_exact]``; enclosures of the true dynamics enclose these
+  outward. ``lo``, ``hi`` are their nearest doubles (for sampling and simulation only).
 """
 
 from __future__ import annotations
@@ -12,26 +22,37 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..spec.types import PlanarRobot, Uncertain
-
-__all__ = ["ParameterBox", "parameter_box"]
+__all__ = ["ParameterBox"]
 
 
 @dataclass(frozen=True)
 class ParameterBox:
-    """The uncertainty box of theta.
+    """The uncertainty box of theta, P entries.
 
-    names : (P,) key paths; lo, hi, nominal : (P,) float arrays (nominal is the controller's known part
-    theta_k); lo_exact, hi_exact : the exact rational ends the user wrote.
+    Attributes
+    ----------
+    names : (P,) spec key paths
+    lo, hi : (P,) float arrays, the box's ends (nearest doubles of the exact ends)
+    nominal : (P,) float array, theta_k, the controller's known parameters (the doubles it uses)
+    lo_exact, hi_exact : (P,) the exact rational ends the user wrote
+    nominal_exact : (P,) the exact rational nominal the user wrote (``Fraction(nominal)`` when built from
+        doubles); the controller does not run it, it runs ``nominal``
+    bodies : per body, the indices of its entries (geometry and inertia), base to tip
+    payload, gravity : indices of the payload's and of gravity's entries
+    viscous : per joint, the index of its viscous friction coefficient Fd_i (N m s/rad)
     """
 
-    n: int
     names: tuple[str, ...]
     lo: np.ndarray
     hi: np.ndarray
     nominal: np.ndarray
     lo_exact: tuple[Fraction, ...]
     hi_exact: tuple[Fraction, ...]
+    nominal_exact: tuple[Fraction, ...]
+    bodies: tuple[tuple[int, ...], ...]
+    payload: tuple[int, ...]
+    gravity: tuple[int, ...]
+    viscous: tuple[int, ...]
 
     @property
     def size(self) -> int:
@@ -42,76 +63,14 @@ class ParameterBox:
         """Indices of the entries whose interval is not a single point."""
         return np.flatnonzero(self.hi > self.lo)
 
-    # slices into theta, by quantity
-    @property
-    def length(self) -> slice:
-        return slice(0, self.n)
+    def index(self, name: str) -> int:
+        """The index of the entry named by its spec key path."""
+        return self.names.index(name)
 
-    @property
-    def mass(self) -> slice:
-        return slice(self.n, 2 * self.n)
-
-    @property
-    def com_x(self) -> slice:
-        return slice(2 * self.n, 3 * self.n)
-
-    @property
-    def com_y(self) -> slice:
-        return slice(3 * self.n, 4 * self.n)
-
-    @property
-    def inertia(self) -> slice:
-        return slice(4 * self.n, 5 * self.n)
-
-    @property
-    def payload(self) -> int:
-        return 5 * self.n
-
-    @property
-    def gravity(self) -> int:
-        return 5 * self.n + 1
-
-    @property
-    def viscous(self) -> slice:
-        return slice(5 * self.n + 2, 6 * self.n + 2)
-
-    def with_box(self, lo: np.ndarray, hi: np.ndarray) -> ParameterBox:
-        """The same layout over a sub-box (used by tests and branch and bound)."""
-        return ParameterBox(
-            self.n,
-            self.names,
-            np.asarray(lo, float),
-            np.asarray(hi, float),
-            self.nominal,
-            tuple(Fraction(x) for x in lo),
-            tuple(Fraction(x) for x in hi),
-        )
-
-
-def parameter_box(robot: PlanarRobot) -> ParameterBox:
-    """Flatten a planar robot's uncertain numbers into theta's box (layout in the module docstring)."""
-    n = robot.n
-    entries: list[tuple[str, Uncertain]] = []
-    for field, attr in (
-        ("length", "length"),
-        ("mass", "mass"),
-        ("com.x", "com_x"),
-        ("com.y", "com_y"),
-        ("inertia", "inertia"),
-    ):
-        for i, link in enumerate(robot.links):
-            entries.append((f"robot.links[{i}].{field}", getattr(link, attr)))
-    payload = robot.payload.mass if robot.payload is not None else Uncertain.exact(0)
-    entries.append(("robot.payload.mass", payload))
-    entries.append(("robot.gravity", robot.gravity))
-    for i in range(n):
-        entries.append((f"robot.friction.viscous[{i}]", robot.friction.viscous[i]))
-    return ParameterBox(
-        n=n,
-        names=tuple(name for name, _ in entries),
-        lo=np.array([u.lo for _, u in entries]),
-        hi=np.array([u.hi for _, u in entries]),
-        nominal=np.array([u.nominal for _, u in entries]),
-        lo_exact=tuple(u.lo_exact for _, u in entries),
-        hi_exact=tuple(u.hi_exact for _, u in entries),
-    )
+    @staticmethod
+    def point(theta: np.ndarray, like: ParameterBox) -> ParameterBox:
+        """The box that is the single point ``theta`` (so theta_k = theta), with the groups of ``like``."""
+        th = np.asarray(theta, float)
+        exact = tuple(Fraction(x) for x in th)
+        return ParameterBox(like.names, th.copy(), th.copy(), th.copy(), exact, exact, exact, like.bodies,
+                            like.payload, like.gravity, like.viscous)

@@ -102,12 +102,7 @@ def _simulation_plots(outcome, t1: dict) -> list[str]:
 def _arm(outcome) -> str:
     arm, traj = outcome.arm, outcome.trajectory
     q = traj.q(np.array([0.0]))[0] if traj.explicit else traj.position_box.mean(axis=1)
-    L = arm.theta_k[arm.box.length]
-    phi = np.cumsum(q)
-    pts = [(0.0, 0.0)]
-    for li, p in zip(L, phi):
-        x, y = pts[-1]
-        pts.append((x + li * math.cos(p), y + li * math.sin(p)))
+    pts = [(float(x), float(y)) for x, y, _ in arm.joint_positions(q, arm.theta_k)]  # the model's kinematics
     return arm_picture(pts, title=f"the arm at q_d(0) = [{', '.join(f'{v:.3g}' for v in q)}] rad")
 
 

@@ -39,7 +39,7 @@ import pinocchio as pin
 from scipy.integrate import BDF
 
 from ..model.controller import control_torque
-from ..model.planar import PlanarArm
+from ..model.manipulator import Manipulator
 from ..model.trajectory import DesiredTrajectory
 from ..spec.types import Spec
 from ..workers import can_fork, fork_pool
@@ -216,7 +216,7 @@ class Campaign:
 
 def simulate(
     run: RunSpec,
-    arm: PlanarArm,
+    arm: Manipulator,
     traj: DesiredTrajectory,
     bounds: Bounds,
     duration: float,
@@ -232,7 +232,7 @@ def simulate(
     there with status `RunStatus.WORK_CAP`, checked over what it simulated.
     """
     n = arm.n
-    plant = TruePlant(arm.box, run.theta)
+    plant = TruePlant(arm, run.theta)
     a, Kp, Kv = bounds.alpha, bounds.Kp, bounds.Kv
     offset = 0.0
     if gravity_measured and traj.goal is not None:  # the static torque at the goal is measured: G(goal) - G_k(goal)
@@ -389,7 +389,7 @@ def covering_design(k: int, rows: int, rng: np.random.Generator) -> list[tuple[i
     return chosen[:rows]
 
 
-def _plan(spec: Spec, arm: PlanarArm, rng: np.random.Generator) -> list[RunSpec]:
+def _plan(spec: Spec, arm: Manipulator, rng: np.random.Generator) -> list[RunSpec]:
     box = arm.box
     unc = box.uncertain
     n = arm.n
@@ -449,7 +449,7 @@ def _map(runs: list[RunSpec], ctx: dict, workers: int, say: Progress, what: str 
 
 def run_campaign(
     spec: Spec,
-    arm: PlanarArm,
+    arm: Manipulator,
     traj: DesiredTrajectory,
     bounds: Bounds,
     *,

@@ -1,7 +1,9 @@
 """simulation.rrd: the campaign as a rerun recording (file only: no viewer, no network).
 
 Per run, time series of E, S (per joint), ||E||, ||S||, ||y|| and V* with the certified bounds as lines, and
-the torques (with their certified bounds when torque limits were given); the worst run's arm drawn moving; the certificate summary as a Markdown document. Written with
+the torques (with their certified bounds when torque limits were given); the worst run's arm drawn moving
+(the model's forward kinematics, `Manipulator.joint_positions`); the certificate summary as a Markdown
+document. Written with
 ``send_columns`` (one call per series). Open it with ``rerun simulation.rrd`` (the rerun-sdk CLI), using
 the rerun version recorded in certificate.json.
 """
@@ -13,7 +15,7 @@ import hashlib
 import numpy as np
 import rerun as rr
 
-from ..model.planar import PlanarArm
+from ..model.manipulator import Manipulator
 from .campaign import Campaign
 
 __all__ = ["write_recording", "RERUN_VERSION"]
@@ -32,16 +34,7 @@ def _series(rec: rr.RecordingStream, path: str, t: np.ndarray, values: np.ndarra
     )
 
 
-def _arm_points(arm: PlanarArm, theta: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Joint positions (T, n+1, 3) of the planar arm in its plane (z = 0)."""
-    L = theta[arm.box.length]
-    phi = np.cumsum(q, axis=1)
-    steps = np.stack([L * np.cos(phi), L * np.sin(phi)], axis=-1)
-    pts = np.concatenate([np.zeros((len(q), 1, 2)), np.cumsum(steps, axis=1)], axis=1)
-    return np.concatenate([pts, np.zeros(pts.shape[:2] + (1,))], axis=-1)
-
-
-def write_recording(path: str, campaign: Campaign, arm: PlanarArm, summary_md: str) -> None:
+def write_recording(path: str, campaign: Campaign, arm: Manipulator, summary_md: str) -> None:
     """Write the recording to ``path`` (overwriting)."""
     rid = hashlib.sha256(summary_md.encode()).hexdigest()[:16]
     rec = rr.RecordingStream("certify", recording_id=f"certify-{rid}")
@@ -61,10 +54,11 @@ def write_recording(path: str, campaign: Campaign, arm: PlanarArm, summary_md: s
             _series(rec, f"{base}/S/joint{j + 1}", r.t, r.S[:, j])
             _series(rec, f"{base}/torque/joint{j + 1}", r.t, r.torque[:, j])
             if campaign.bounds.torque is not None:
-                _series(rec, f"{base}/torque/bound_joint{j + 1}", r.t, np.full(len(r.t), campaign.bounds.torque[j]))
+                bound = np.full(len(r.t), campaign.bounds.torque[j])
+                _series(rec, f"{base}/torque/bound_joint{j + 1}", r.t, bound)
         rec.log(f"{base}/label", rr.TextDocument(r.spec.label), static=True)
     w = campaign.worst
-    pts = _arm_points(arm, w.spec.theta, w.q)
+    pts = arm.joint_positions(w.q, w.spec.theta)  # (T, n + 1, 3) m: the forward kinematics of the model
     stride = max(len(w.t) // 300, 1)
     for k in range(0, len(w.t), stride):
         rec.set_time("sim_time", duration=float(w.t[k]))

@@ -307,7 +307,7 @@ def closed_loop(P: Problem, s: LoopState, at_rest: bool = False):
 
     Returns ``(q, V, Vdot, parts)`` (parts: the terms (16b)'s proof bounds one by one), with
     ``Vdot = S' M Sdot + 1/2 S' Mdot S + E' Kp Edot``, ``Sdot = Edd + alpha Edot``,
-    ``Edd = qdd_d - qdd``, qdd from `PlanarArm.forward_dynamics` with Coulomb + disturbance torques.
+    ``Edd = qdd_d - qdd``, qdd from `Manipulator.forward_dynamics` with Coulomb + disturbance torques.
     """
     arm, d = P.arm, P.design
     a, Kp, Kv = P.lemma.alpha, d.Kp, d.Kv

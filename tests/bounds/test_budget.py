@@ -13,9 +13,10 @@ import pytest
 
 from certify.bounds import Budget, estimate_constants, operating_set
 from certify.bounds.branch_and_bound import below_floor, maximize_bound
-from certify.bounds.rigorous import BBSettings, _ForkedEvaluate, rigorous_constants
+from certify.bounds.jobs import ForkedEvaluate
+from certify.bounds.rigorous import BBSettings, rigorous_constants
 from certify.errors import InternalError
-from certify.model import PlanarArm, desired_trajectory, parameter_box
+from certify.model import desired_trajectory, manipulator_for
 from certify.spec import load_spec
 from tests.conftest import ROOT
 
@@ -26,7 +27,7 @@ SECONDS = re.compile(r"\d\s*(s|sec|seconds)\b")
 
 def _model(name: str):
     spec = load_spec(ROOT / "problems" / f"{name}.yaml")
-    arm = PlanarArm(parameter_box(spec.robot))
+    arm = manipulator_for(spec.robot)
     tr = desired_trajectory(spec.trajectory, spec.robot.n)
     return spec, arm, tr, operating_set(spec.robot, tr)
 
@@ -55,14 +56,14 @@ def test_one_or_two_worker_processes_give_bit_identical_constants(name, boxes, m
     else:
         spec, arm, tr, op, sampled = _problem(name)
     forked = []
-    call = _ForkedEvaluate.__call__
+    call = ForkedEvaluate.__call__
 
     def spy(self, lo, hi, tags):
         out = call(self, lo, hi, tags)
         forked.append(self.pool is not None)
         return out
 
-    monkeypatch.setattr(_ForkedEvaluate, "__call__", spy)
+    monkeypatch.setattr(ForkedEvaluate, "__call__", spy)
     runs = []
     for workers in (1, 2):
         forked.clear()

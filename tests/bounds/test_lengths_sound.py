@@ -7,7 +7,7 @@ sampled value is 0 and m1's is far above any eigenvalue, so the tolerance never 
 floor could catch an undershooting bound. On random arms (1 to 3 links; uncertain lengths, masses, centres
 of mass in x and y, inertias, payload and gravity; a point-to-point move, sometimes joint limits, torque
 limits and a measured goal gravity) every constant must still enclose a dense sample computed directly from
-the float model `certify.model.PlanarArm` (never from `certify.bounds.estimate`):
+the float model, the manipulator's `M`, `Vm`, `G`, `dG` (never from `certify.bounds.estimate`):
 
     m1 <= lambda_min(M(q, theta)),  lambda_max(M) <= m2,  ||M(q, theta) - M(q, theta_k)|| <= m3,
     ||Vm_u(q, v)|| <= c_u,  ||Vm_u(q, v) v|| <= c'_u  (unit v),  ||G_u(q)|| <= g_u  (minus G_u(goal) when
@@ -26,8 +26,8 @@ import numpy as np
 import pytest
 
 from certify.bounds import Bound, Constants, operating_set
-from certify.bounds.rigorous import BBSettings, parameter_vertices, rigorous_constants
-from certify.model import PlanarArm, desired_trajectory, parameter_box
+from certify.bounds.rigorous import BBSettings, rigorous_constants
+from certify.model import Manipulator, desired_trajectory, manipulator_for
 from certify.spec import parse_spec
 
 SLACK_REL = 1e-9  # the float sample's own rounding, relative to the magnitudes involved
@@ -90,25 +90,26 @@ def random_spec_text(seed: int, max_vertices: int = 64) -> str:
             + "initial_error: 0.01\nrequirements:\n  tracking_error: 0.1\n"
         )
         spec = parse_spec(text, f"random-{seed}.yaml")
-        if parameter_vertices(PlanarArm(parameter_box(spec.robot))).pi.shape[0] <= max_vertices:
+        if manipulator_for(spec.robot).enclosures().vertex_count <= max_vertices:
             return text
 
 
 def _setup(text: str):
     spec = parse_spec(text, "arm.yaml")
-    arm = PlanarArm(parameter_box(spec.robot))
+    arm = manipulator_for(spec.robot)
     tr = desired_trajectory(spec.trajectory, spec.robot.n)
     return spec, arm, tr, operating_set(spec.robot, tr)
 
 
-def useless_sampled(spec, arm: PlanarArm, tr, op) -> Constants:
+def useless_sampled(spec, arm: Manipulator, tr, op) -> Constants:
     """Sampled constants that help no search: 0 for every sup, `M1_FAKE` for the inf m1."""
     zero = Bound(0.0, 0.0, False, "deliberately undershooting")
     n = arm.n
     ff: dict[str, tuple[Bound, ...]] = {}
     if spec.controller.limits.torque is not None:
         ff = {key: (zero,) * n for key in ("M_k_row", "Vm_k_row", "G_k")}
-        ff["Fd_k"] = tuple(Bound(float(x), float(x), False, "spec") for x in arm.theta_k[arm.box.viscous])
+        Fd_k = arm.theta_k[list(arm.box.viscous)]
+        ff["Fd_k"] = tuple(Bound(float(x), float(x), False, "spec") for x in Fd_k)
         if spec.controller.gravity_at_goal == "measured":
             ff["G_u_goal"] = (zero,) * n
     return Constants(
@@ -124,7 +125,7 @@ def useless_sampled(spec, arm: PlanarArm, tr, op) -> Constants:
 # --------------------------------------------------------------------------------------------------------
 # the independent dense sample (float model only)
 # --------------------------------------------------------------------------------------------------------
-def _thetas(arm: PlanarArm, rng: np.random.Generator, count: int) -> np.ndarray:
+def _thetas(arm: Manipulator, rng: np.random.Generator, count: int) -> np.ndarray:
     """Each uncertain entry at its lower end, its upper end (0.4 each) or uniform inside; nominal first."""
     b = arm.box
     u = rng.uniform(size=(count, b.size))
@@ -143,8 +144,8 @@ def _sym_norm(A: np.ndarray) -> np.ndarray:
     return np.maximum(np.abs(ev[..., 0]), np.abs(ev[..., -1]))
 
 
-def dense_sample(spec, arm: PlanarArm, tr, op, seed: int, count: int) -> dict[str, float | list[float]]:
-    """The sampled extreme of every constant, straight from `PlanarArm` at random (q, theta, v)."""
+def dense_sample(spec, arm: Manipulator, tr, op, seed: int, count: int) -> dict[str, float | list[float]]:
+    """The sampled extreme of every constant, straight from the manipulator at random (q, theta, v)."""
     rng = np.random.default_rng(seed)
     n, jb, tk = arm.n, op.joint_box, arm.theta_k
     q = rng.uniform(jb[:, 0], jb[:, 1], size=(count, n))
@@ -266,7 +267,7 @@ def test_an_uncertain_last_length_with_a_payload_is_enclosed_without_the_floor()
     with pi's interval, and still enclose the sample."""
     spec, arm, tr, op = _setup(LAST_LENGTH)
     b = arm.box
-    assert list(b.uncertain) == [1, b.payload]  # only l_2 and the payload
+    assert list(b.uncertain) == [b.index("robot.links[1].length"), *b.payload]  # only l_2 and the payload
     settings = BBSettings(floor=False, max_boxes=512, batch=32, workers=1)
     rig, _ = rigorous_constants(spec, arm, tr, op, useless_sampled(spec, arm, tr, op), settings=settings)
     assert "uncertain lengths" not in rig.c_u.method  # the tight (exact-length) evaluators ran
@@ -276,22 +277,24 @@ def test_an_uncertain_last_length_with_a_payload_is_enclosed_without_the_floor()
 
 
 def test_the_difference_form_is_tighter_than_subtracting_enclosures():
-    """MATH.md 8.1's term (Y(q, l) - Y(q, l_k)) pi_k, enclosed by the product rule of `_Diff`, shrinks with
-    the lengths' box where interval subtraction keeps the widths of both enclosures: on a small joint box the
-    difference-form m3 is within a few % of the float value at the box's centre."""
-    from certify.bounds.rigorous import IntervalArm
+    """MATH.md 8.1's term (Y(q, l) - Y(q, l_k)) pi_k, enclosed by the product rule of
+    `certify.model.planar.lengths.Diff`, shrinks with the lengths' box where interval subtraction keeps the
+    widths of both enclosures: on a small joint box the difference-form m3 is within a few % of the float
+    value at the box's centre."""
     from certify.bounds.verified import sym_norm_upper
 
     _, arm, *_ = _setup(REPORTED)
-    ia = IntervalArm(arm)
+    enc = arm.enclosures()
     q0 = 0.7
     lo, hi = np.array([[q0 - 1e-4]]), np.array([[q0 + 1e-4]])
-    ub = float(sym_norm_upper(ia.M_u(lo, hi, [1])).max())
+    assert enc.inertial_joints == (1,)
+    ub = float(sym_norm_upper(enc.M_u(lo, hi)).max())
     b = arm.box
     th = arm.theta_k.copy()
     true = 0.0
-    for l1 in (b.lo[0], b.hi[0]):  # ||M_u|| is largest at an end of l_1 here (M_u is affine-quadratic in l_1)
-        th[0] = l1
+    i = b.index("robot.links[0].length")
+    for l1 in (b.lo[i], b.hi[i]):  # ||M_u|| is largest at an end of l_1 here (M_u is affine-quadratic in l_1)
+        th[i] = l1
         true = max(true, float(np.linalg.norm(arm.M([0, q0], th) - arm.M([0, q0], arm.theta_k), 2)))
     assert true <= ub <= 1.05 * true
 
@@ -319,12 +322,12 @@ def test_the_random_arms_cover_what_they_claim():
         b, n = arm.box, arm.n
         unc = set(b.uncertain.tolist())
         seen[f"n{n}"] = True
-        ids = np.arange(b.size)
-        seen["length"] |= any(i in unc for i in ids[b.length][: n - 1])
-        for key, sl in (("com_x", b.com_x), ("com_y", b.com_y), ("mass", b.mass), ("inertia", b.inertia)):
-            seen[key] |= any(i in unc for i in ids[sl])
-        seen["payload"] |= b.payload in unc
-        seen["gravity"] |= b.gravity in unc
+        named = {b.names[i] for i in unc}  # the spec's key paths of the uncertain entries
+        seen["length"] |= any(f"robot.links[{i}].length" in named for i in range(n - 1))
+        for key, field in (("com_x", "com.x"), ("com_y", "com.y"), ("mass", "mass"), ("inertia", "inertia")):
+            seen[key] |= any(f"robot.links[{i}].{field}" in named for i in range(n))
+        seen["payload"] |= b.index("robot.payload.mass") in unc
+        seen["gravity"] |= b.index("robot.gravity") in unc
         seen["torque"] |= spec.controller.limits.torque is not None
         seen["measured"] |= spec.controller.gravity_at_goal == "measured"
     assert all(seen.values()), [k for k, v in seen.items() if not v]

@@ -61,7 +61,8 @@ def sinusoids(draw, commensurate: bool = True):
 
 
 def _common_period(sp: Sinusoid) -> float:
-    """The common period of commensurate frequencies: 2 pi D / w_min, D the lcm of the ratios' denominators."""
+    """The common period of commensurate frequencies: 2 pi D / w_min, D the lcm of the ratios'
+    denominators."""
     w = np.array(sp.omega)
     ratios = [Fraction(float(x / w.min())).limit_denominator(12) for x in w]
     assert all(abs(float(r) - x / w.min()) < 1e-9 for r, x in zip(ratios, w))
@@ -121,11 +122,13 @@ _WITHIN_HORIZON = Sinusoid((0.0625, 1.3125, 1.5), (0.80859375, 1.0, 0.75), (0.0,
 def _rigorous(sp, n):
     from types import SimpleNamespace
 
-    from certify.bounds.rigorous import BBSettings, _trajectory_bounds
+    from certify.bounds.jobs import BBSettings
+    from certify.bounds.trajectory_constants import trajectory_constants
 
     traj = desired_trajectory(sp, n)
-    fake = SimpleNamespace(v_d=SimpleNamespace(sampled=traj.v_d), lambda3=SimpleNamespace(sampled=traj.lambda3))
-    return traj, _trajectory_bounds(traj, fake, BBSettings())
+    fake = SimpleNamespace(v_d=SimpleNamespace(sampled=traj.v_d),
+                           lambda3=SimpleNamespace(sampled=traj.lambda3))
+    return traj, trajectory_constants(traj, fake, BBSettings())
 
 
 def test_sampled_sup_may_miss_far_peaks_but_the_rigorous_bound_does_not():

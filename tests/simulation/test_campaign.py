@@ -81,7 +81,7 @@ def test_the_plant_is_independent_and_agrees_with_the_model():
     arm = out.arm
     rng = np.random.default_rng(0)
     th = rng.uniform(arm.box.lo, arm.box.hi)
-    plant = TruePlant(arm.box, th)
+    plant = TruePlant(arm, th)
     q, qd, T = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
     ours = arm.forward_dynamics(q, qd, T, th)
     assert np.allclose(plant.qdd(q, qd, T, np.zeros(3)), ours, rtol=1e-9, atol=1e-9)

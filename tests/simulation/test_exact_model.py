@@ -8,7 +8,7 @@ import dataclasses
 
 import numpy as np
 
-from certify.model import PlanarArm, desired_trajectory, parameter_box
+from certify.model import desired_trajectory, manipulator_for
 from certify.pipeline import run
 from certify.simulation.campaign import ABS_SLACK, Bounds, RunSpec, simulate
 from certify.spec import parse_spec
@@ -38,7 +38,7 @@ def test_a_zero_ultimate_bound_is_confirmed_not_broken_by_integration_noise():
 
 def test_a_bound_far_below_what_the_run_does_is_still_caught():
     spec = parse_spec(EXACT.replace("mass: 1.5", "mass: [1.0, 2.0]"))
-    arm = PlanarArm(parameter_box(spec.robot))
+    arm = manipulator_for(spec.robot)
     traj = desired_trajectory(spec.trajectory, 2)
     theta = arm.box.hi.copy()  # the heaviest forearm: a real tracking error the known part cannot cancel
     Kp, Kv = np.diag([200.0, 200.0]), np.diag([50.0, 50.0])

@@ -16,13 +16,13 @@ The laws (6), (8) and computed torque are written here directly from the paper, 
 
 from __future__ import annotations
 
-from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from certify.model import ParameterBox, PlanarArm, control_torque, parameter_box
+from certify.model import Manipulator, control_torque, manipulator_for
+from certify.model.planar import point_arm
 from certify.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -30,12 +30,6 @@ PROBLEMS = sorted(p.stem for p in (ROOT / "problems").glob("*.yaml"))
 
 
 # --- arms -----------------------------------------------------------------------------------------------
-def _point_box(theta: np.ndarray, n: int) -> ParameterBox:
-    th = np.asarray(theta, float)
-    ex = tuple(Fraction(x) for x in th)
-    return ParameterBox(n, tuple(f"theta[{i}]" for i in range(th.size)), th.copy(), th.copy(), th.copy(), ex, ex)
-
-
 def _random_theta(rng: np.random.Generator, n: int) -> np.ndarray:
     l = rng.uniform(0.2, 1.2, n)
     return np.concatenate(
@@ -51,16 +45,15 @@ def _random_theta(rng: np.random.Generator, n: int) -> np.ndarray:
     )
 
 
-def _exact_arm(name_or_seed) -> tuple[PlanarArm, np.ndarray]:
+def _exact_arm(name_or_seed) -> tuple[Manipulator, np.ndarray]:
     """An arm whose controller model is exact: theta = theta_k (a shipped problem's nominal, or random)."""
     if isinstance(name_or_seed, str):
-        box = parameter_box(load_spec(str(ROOT / "problems" / f"{name_or_seed}.yaml")).robot)
-        arm = PlanarArm(box)
-        return arm, box.nominal
+        arm = manipulator_for(load_spec(str(ROOT / "problems" / f"{name_or_seed}.yaml")).robot)
+        return arm, arm.box.nominal
     rng = np.random.default_rng(500 + name_or_seed)
     n = 2 + name_or_seed % 3
     theta = _random_theta(rng, n)
-    return PlanarArm(_point_box(theta, n)), theta
+    return point_arm(theta, n), theta
 
 
 ARMS = PROBLEMS + [0, 1, 2, 3, 4, 5]
@@ -231,7 +224,7 @@ def test_one_link_law6_is_linear():
     """Control for the test above: with n = 1, M is constant and Vm = 0, so (7) does not depend on q."""
     rng = np.random.default_rng(14)
     theta = _random_theta(rng, 1)
-    arm = PlanarArm(_point_box(theta, 1))
+    arm = point_arm(theta, 1)
     E, Edot, qd, qdd_d = (np.array([x]) for x in (0.1, -0.3, 0.7, 0.2))
     Edds = []
     for q0 in (-2.0, 0.0, 1.3):
@@ -266,9 +259,9 @@ def test_controller14_exact_model_closed_loop(arm_id):
 def test_controller14_closed_loop_17_with_model_error(arm_id):
     """True theta at the vertices of the box, controller at theta_k:
     M Sdot + Vm_k S + Kv S + Kp E = M_u (qdd_d + alpha Edot) + N_u, N_u = Vm_u qd + G_u + F_u."""
-    box = parameter_box(load_spec(str(ROOT / "problems" / f"{arm_id}.yaml")).robot)
-    arm = PlanarArm(box)
-    n, tk = box.n, box.nominal
+    arm = manipulator_for(load_spec(str(ROOT / "problems" / f"{arm_id}.yaml")).robot)
+    box = arm.box
+    n, tk = arm.n, box.nominal
     rng = np.random.default_rng(16)
     alpha = 2.0
     Kp, Kv = _spd(rng, n, 5.0, 100.0), _spd(rng, n, 2.0, 40.0)

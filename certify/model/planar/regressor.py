@@ -7,7 +7,8 @@ link). With ``C_ab = cos(phi_a - phi_b)``, ``S_ab = sin(phi_a - phi_b)`` of the 
 ``phi_a - phi_b = q_{b+1} + ... + q_a`` (so M and Vm never see the first joint) and ``d_ik = o_i - o_k``:
 
     M_kl = sum_{i >= max(k,l)} m_i sum_{a=k}^{i-1} sum_{b=l}^{i-1} l_a l_b C_ab
-                             + sum_{a=k}^{i-1} l_a (h_ix C_ai + h_iy S_ai) + sum_{b=l}^{i-1} l_b (h_ix C_bi + h_iy S_bi)
+                             + sum_{a=k}^{i-1} l_a (h_ix C_ai + h_iy S_ai)
+                             + sum_{b=l}^{i-1} l_b (h_ix C_bi + h_iy S_bi)
                              + J_i
     G_k  = g sum_{i >= k} m_i sum_{a=k}^{i-1} l_a cos(phi_a) + h_ix cos(phi_i) - h_iy sin(phi_i)
 
@@ -27,8 +28,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["Backend", "angle_tables", "absolute_tables", "M_coefficients", "dM_coefficients", "G_coefficients",
-           "dG_coefficients"]
+__all__ = [
+    "Backend", "angle_tables", "absolute_tables", "M_coefficients", "dM_coefficients", "G_coefficients",
+    "dG_coefficients",
+]
 
 Num = Any
 

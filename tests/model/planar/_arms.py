@@ -1,18 +1,23 @@
-"""Shared helpers for the model tests: random planar arms, their theta vectors, and the same arm in Pinocchio.
+"""Shared helpers for the planar arm's tests: random planar arms, their theta vectors, the same arm built
+independently in Pinocchio, and random planar robot specs for the contract tests
+(`tests.model.test_contract`).
 
-theta layout (certify.model.parameters): ``[l_1..l_n, m_1..m_n, cx_1..cx_n, cy_1..cy_n, I_1..I_n,
+theta layout (certify.model.planar.layout): ``[l_1..l_n, m_1..m_n, cx_1..cx_n, cy_1..cy_n, I_1..I_n,
 m_payload, g, fd_1..fd_n]``.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from fractions import Fraction
 
 import numpy as np
 import pinocchio as pin
 from hypothesis import strategies as st
 
-from certify.model import ParameterBox, PlanarArm
+from certify.model import Manipulator, ParameterBox, manipulator_for
+from certify.model.planar import PlanarArm, point_box
+from certify.spec import Friction, Link, Payload, PlanarRobot, Uncertain
 
 __all__ = [
     "exact_box",
@@ -23,12 +28,15 @@ __all__ = [
     "assert_close",
     "arm_and_theta",
     "vectors",
+    "random_robot",
+    "random_manipulator",
 ]
 
 
 def make_theta(l, m, cx, cy, inertia, payload, g, fd) -> np.ndarray:
     return np.concatenate(
-        [np.asarray(x, float).ravel() for x in (l, m, cx, cy, inertia)] + [[payload, g], np.asarray(fd, float)]
+        [np.asarray(x, float).ravel() for x in (l, m, cx, cy, inertia)]
+        + [[payload, g], np.asarray(fd, float)]
     )
 
 
@@ -36,15 +44,9 @@ def exact_box(theta: np.ndarray, n: int) -> ParameterBox:
     """A parameter box that is the single point theta (so theta_k = theta)."""
     th = np.asarray(theta, float)
     assert th.shape == (6 * n + 2,)
-    return ParameterBox(
-        n,
-        tuple(f"theta[{i}]" for i in range(th.size)),
-        th.copy(),
-        th.copy(),
-        th.copy(),
-        tuple(Fraction(x) for x in th),
-        tuple(Fraction(x) for x in th),
-    )
+    box = point_box(th, n)
+    assert box.lo_exact == box.hi_exact == box.nominal_exact == tuple(Fraction(x) for x in th)
+    return box
 
 
 def arm_for(theta: np.ndarray, n: int) -> PlanarArm:
@@ -78,7 +80,8 @@ def pin_model(theta: np.ndarray, n: int) -> pin.Model:
         # the out-of-plane moments of inertia must not matter for planar motion: pick them at random
         a, b = rot_inertia_rng.uniform(0.0, 1.0, 2)
         model.appendBodyToJoint(
-            j, pin.Inertia(m[i], np.array([cx[i], cy[i], 0.0]), np.diag([a, b, inertia[i]])), pin.SE3.Identity()
+            j, pin.Inertia(m[i], np.array([cx[i], cy[i], 0.0]), np.diag([a, b, inertia[i]])),
+            pin.SE3.Identity(),
         )
         parent = j
     model.appendBodyToJoint(
@@ -122,3 +125,49 @@ def arm_and_theta(draw, n_min: int = 1, n_max: int = 4, viscous: bool = False):
     g = draw(_floats(0.0, 15.0))
     fd = draw(vectors(n, 0.0, 1.0)) if viscous else np.zeros(n)
     return n, make_theta(l, m, cx, cy, inertia, payload, g, fd)
+
+
+# --- random planar robot specs (uncertain numbers as the loader makes them) -------------------------------
+def _uncertain(rng: np.random.Generator, nominal: float, rel: float, p: float) -> Uncertain:
+    """Exact, or uncertain by up to +-rel around the nominal (probability p), as doubles and exactly."""
+    if rng.uniform() >= p:
+        return Uncertain.exact(nominal)
+    lo, hi = nominal * (1 - rel * rng.uniform(0.2, 1)), nominal * (1 + rel * rng.uniform(0.2, 1))
+    lo, hi = min(lo, hi), max(lo, hi)
+    return Uncertain(nominal, lo, hi, Fraction(lo), Fraction(hi), Fraction(nominal))
+
+
+def random_robot(rng: np.random.Generator, n: int | None = None, p: float = 0.5) -> PlanarRobot:
+    """A random planar robot spec, 1..4 links, each number uncertain with probability p (lengths, masses,
+    centres of mass in x and y, inertias, payload, gravity, viscous friction)."""
+    n = int(rng.integers(1, 5)) if n is None else n
+    links = []
+    for _ in range(n):
+        length = rng.uniform(0.2, 1.2)
+        links.append(Link(
+            length=_uncertain(rng, length, 0.1, p),
+            mass=_uncertain(rng, rng.uniform(0.3, 3.0), 0.2, p),
+            com_x=_uncertain(rng, rng.uniform(0.1, 0.9) * length, 0.2, p / 2),
+            com_y=_uncertain(rng, rng.uniform(-0.2, 0.2) * length, 0.5, p / 2),
+            inertia=_uncertain(rng, rng.uniform(0.005, 0.2), 0.3, p),
+        ))
+    payload = Payload(_uncertain(rng, rng.uniform(0.1, 1.0), 0.5, p)) if rng.uniform() < 0.6 else None
+    gravity = _uncertain(rng, 9.81, 0.05, p) if rng.uniform() < 0.8 else Uncertain.exact(0)
+    viscous = tuple(_uncertain(rng, rng.uniform(0.0, 0.5), 0.5, p) for _ in range(n))
+    return PlanarRobot(gravity=gravity, links=tuple(links), payload=payload, joint_limits=None,
+                       friction=Friction(viscous=viscous, coulomb=(0.0,) * n, disturbance=0.0))
+
+
+def random_manipulator(seed: int, max_vertices: int = 64) -> Manipulator:
+    """A random planar arm through the factory, as the pipeline builds one (the contract tests' input):
+    ``1 + seed % 4`` links; every third seed with exact lengths (so the tight forms exist when n > 1);
+    redrawn until its parameter vertex set is at most ``max_vertices``."""
+    rng = np.random.default_rng(7000 + seed)
+    while True:
+        robot = random_robot(rng, 1 + seed % 4)
+        if seed % 3 == 0:
+            robot = replace(robot, links=tuple(replace(link, length=Uncertain.exact(link.length.nominal))
+                                               for link in robot.links))
+        arm = manipulator_for(robot)
+        if arm.enclosures().vertex_count <= max_vertices:
+            return arm

@@ -1,5 +1,9 @@
 """The planar arm's dynamics against Pinocchio, an independent rigid-body library (MATH.md section 1).
 
+The Pinocchio model here is built by the test itself (`tests.model.planar._arms.pin_model`, with random
+out-of-plane inertias that must not matter), independently of the arm's own `pinocchio_model`, which the
+contract tests (`tests.model.test_contract`) hold to the same standard.
+
 For ~32 random arms (n = 1..4; lengths, masses, centres of mass of either sign in x and y, inertias,
 payload, gravity, including zero payload and zero gravity) the same arm is built joint by joint in
 Pinocchio and every quantity of plant (1) is compared at random states.
@@ -131,15 +135,16 @@ def test_shipped_problems_against_pinocchio():
     """The three shipped problems at their nominal parameters and at the vertices of their boxes."""
     from pathlib import Path
 
-    from certify.model import PlanarArm, parameter_box
+    from certify.model import manipulator_for
     from certify.spec import load_spec
 
-    root = Path(__file__).resolve().parents[2] / "problems"
+    root = Path(__file__).resolve().parents[3] / "problems"
     rng = np.random.default_rng(7)
-    for path in sorted(root.glob("*.yaml")):
-        box = parameter_box(load_spec(str(path)).robot)
-        arm = PlanarArm(box)
-        n = box.n
+    paths = sorted(root.glob("*.yaml"))
+    assert paths
+    for path in paths:
+        arm = manipulator_for(load_spec(str(path)).robot)
+        box, n = arm.box, arm.n
         for theta in (box.nominal, box.lo, box.hi):
             model = pin_model(theta, n)
             data = model.createData()
@@ -149,4 +154,5 @@ def test_shipped_problems_against_pinocchio():
                 assert_close(
                     arm.Vm(q, v, theta), pin.computeCoriolisMatrix(model, data, q, v), TOL, f"{path.name}: Vm"
                 )
-                assert_close(arm.G(q, theta), pin.computeGeneralizedGravity(model, data, q), TOL, f"{path.name}: G")
+                G = pin.computeGeneralizedGravity(model, data, q)
+                assert_close(arm.G(q, theta), G, TOL, f"{path.name}: G")

@@ -1,0 +1,194 @@
+"""The branch-and-bound searches of the rigorous constants: their budget, their jobs, the forked workers
+that evaluate a job's batches, and how a finished search becomes a `Bound` (MATH.md section 2).
+
+A job is one constant's search, ``sup sign * evaluate`` over starting boxes
+(`certify.bounds.branch_and_bound`); the budget is work (boxes evaluated), never seconds, so a certificate
+depends on the spec and the settings only. `Searches` runs the jobs of one `rigorous_constants` call and
+keeps their statistics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import ClassVar
+
+import numpy as np
+
+from ..errors import InternalError
+from ..workers import can_fork, fork_pool
+from .branch_and_bound import BBResult, below_floor, maximize_bound
+from .constants import Bound
+
+__all__ = ["BBSettings", "STOPPED_NOTE", "Job", "ForkedEvaluate", "Searches", "at_a_point"]
+
+
+@dataclass(frozen=True)
+class BBSettings:
+    """How each constant's branch and bound runs.
+
+    tol : the relative gap ``bound / sampled - 1`` at which a search stops.
+    max_boxes : THE budget, in boxes evaluated per constant: the search and so the certificate depend on the
+        spec and these settings only, never on the machine's speed or load (the CLI's ``--budget``).
+        Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems need at most 37,563 boxes
+        (planar3-coulomb's c_u; every other constant at most 6,012): the default is over twice that. A box
+        costs what its arm makes it cost (two worker processes): planar3's c_u takes 18 s for its 37,563 boxes
+        (0.5 ms each), so a 3-link search that does not converge stops after about 40 s; a 4-link c_u box
+        costs about 20 ms (20,000 boxes in 410 s), so a 4-link c_u runs about 25 minutes at the default.
+    max_seconds : a safety cap on wall-clock time per constant, above what the default budget takes on arms of
+        up to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
+    batch : boxes split per step; workers : processes evaluating each batch (results do not depend on it).
+    floor : the sampled-floor tripwire (an InternalError when a bound comes out below its sampled value);
+        tests switch it off to check that the enclosures are sound without it.
+    """
+
+    tol: float = 0.01
+    max_boxes: int = 80_000
+    max_seconds: float = 3600.0
+    batch: int = 256
+    workers: int = 2
+    floor: bool = True
+
+    # Arms of 4+ links: a box costs ~40 times a 3-link one, so the default budget is a twentieth, which keeps
+    # such a run near the minutes a 3-link arm takes (the enclosures do not converge there yet either way)
+    MANY_LINKS: ClassVar[int] = 4
+    MANY_LINKS_BOXES: ClassVar[int] = 4_000
+
+    @classmethod
+    def default_for(cls, n_links: int, **settings) -> BBSettings:
+        """The default budget for an arm of ``n_links`` links (the CLI's ``--budget`` when not given)."""
+        boxes = cls.MANY_LINKS_BOXES if n_links >= cls.MANY_LINKS else cls.max_boxes
+        return cls(max_boxes=boxes, **settings)
+
+
+# what a constant's method says about why its search stopped (no wall-clock figure: it is a certificate field)
+STOPPED_NOTE = {
+    "tolerance": "",
+    "budget": " (budget spent before the tolerance)",
+    "nothing to split": " (nothing to split: the tolerance is out of reach)",
+    "time cap": " (safety time cap fired: this bound depends on the machine's speed)",
+}
+
+
+@dataclass(frozen=True)
+class Job:
+    """One constant's branch and bound: ``sup sign * evaluate`` over the starting boxes."""
+
+    name: str
+    evaluate: Callable
+    lo: np.ndarray
+    hi: np.ndarray
+    tags: object
+    sampled: Bound
+    sign: float
+    settings: BBSettings
+    progress: Callable[[str], None] | None = None
+
+    def __call__(self, cap: float = np.inf) -> BBResult:
+        """The search; ``cap`` is an upper bound already proven by other means (c'_u <= c_u), kept if
+        smaller, and no search runs when it already meets the tolerance. Batches are evaluated in
+        ``settings.workers`` forked processes."""
+        st = self.settings
+        s0 = self.sampled.sampled
+        s = self.sign * s0
+        if st.floor and below_floor(cap, s):
+            raise InternalError(
+                f"soundness check failed: {self.name}'s cap {cap!r} below the sampled value {s!r}"
+            )
+        if cap <= s + st.tol * abs(s) + 1e-12:
+            return BBResult(cap, 0, "tolerance", 0.0)
+        if self.progress is not None:
+            self.progress(f"rigorous: {self.name}")
+        report = None
+        if self.progress is not None:
+            def report(boxes: int, bound: float, seconds: float) -> None:
+                gap = (self.sign * bound / s0 - 1) * self.sign * 100 if s0 else 0.0
+                self.progress(f"rigorous: {self.name}: gap {gap:.3g} % after {boxes} boxes, {seconds:.0f} s "
+                              f"(target {st.tol * 100:.3g} %, budget {st.max_boxes} boxes)")
+        with ForkedEvaluate(lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t), st.workers) as f:
+            res = maximize_bound(
+                f, self.lo, self.hi, self.tags, self.sign * s0,
+                tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
+                floor=st.floor, report=report,
+            )
+        return res if cap >= res.bound else replace(res, bound=cap)
+
+
+_EVALUATE: list[Callable] = []  # read by forked workers (closures cannot be pickled, but fork inherits them)
+
+
+def _evaluate_chunk(lo: np.ndarray, hi: np.ndarray, tags: np.ndarray) -> np.ndarray:
+    return np.asarray(_EVALUATE[-1](lo, hi, tags), float)
+
+
+class ForkedEvaluate:
+    """``evaluate`` over row chunks in forked worker processes (Linux), so that one branch-and-bound search
+    uses every core with the work split evenly; in-process for small batches, one worker, or no fork."""
+
+    MIN_ROWS = 64  # below this per worker, the round trip costs more than it saves
+
+    def __init__(self, evaluate: Callable, workers: int):
+        self.evaluate, self.workers, self.pool = evaluate, workers, None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.pool is not None:
+            self.pool.terminate()
+            self.pool.join()
+            _EVALUATE.pop()
+            self.pool = None
+
+    def __call__(self, lo: np.ndarray, hi: np.ndarray, tags: np.ndarray) -> np.ndarray:
+        if self.workers <= 1 or len(lo) < 2 * self.MIN_ROWS or not can_fork():
+            return self.evaluate(lo, hi, tags)
+        if self.pool is None:  # started on the first large batch: most searches never need one
+            _EVALUATE.append(self.evaluate)
+            self.pool = fork_pool(self.workers)
+        parts = np.array_split(np.arange(len(lo)), self.workers)
+        out = self.pool.starmap(_evaluate_chunk, [(lo[i], hi[i], tags[i]) for i in parts])
+        return np.concatenate(out)
+
+
+def at_a_point(name: str, value: float, sampled: Bound, how: str, floor: bool) -> Bound:
+    """A bound evaluated at one point of q (no search), with the same sampled-floor tripwire as a search; kept
+    at least the sampled value (a float sample may exceed the exact value by rounding)."""
+    if floor and below_floor(value, sampled.sampled):
+        raise InternalError(f"soundness check failed: {name}'s bound {value!r} below the sampled value "
+                            f"{sampled.sampled!r}")
+    return Bound(sampled.sampled, max(value, sampled.sampled), True, how)
+
+
+class Searches:
+    """Runs the jobs of one set of rigorous constants and keeps each one's `BBResult` in ``stats``.
+
+    note : what every search's method adds about its enclosures (`Enclosures.method_note`).
+    """
+
+    def __init__(self, settings: BBSettings, progress: Callable[[str], None] | None, note: str = ""):
+        self.settings, self.progress, self.note = settings, progress, note
+        self.stats: dict[str, BBResult] = {}
+
+    def run(self, name: str, evaluate: Callable, lo: np.ndarray, hi: np.ndarray, tags, sampled: Bound,
+            sign: float = 1.0, cap: float = np.inf, capped_by: str = "") -> Bound:
+        """The bound of ``sup sign * evaluate`` over the boxes ``[lo[i], hi[i]]`` (tags per box), kept
+        within ``cap`` (an upper bound proven by other means, named ``capped_by``)."""
+        job = Job(name, evaluate, lo, hi, tags, sampled, sign, self.settings, self.progress)
+        return self.finish(job, job(cap), capped_by)
+
+    def finish(self, job: Job, res: BBResult, capped_by: str = "") -> Bound:
+        """The constant of a finished search: its value, gap, and how it was found."""
+        self.stats[job.name] = res
+        value = job.sign * res.bound
+        s_val = job.sampled.sampled
+        gap = (value / s_val - 1) * job.sign if s_val != 0 else 0.0
+        if capped_by and res.boxes == 0:  # the cap met the tolerance: no search ran
+            return Bound(s_val, value, True, f"{capped_by}, gap {gap * 100:.3g} %", job.sampled.argmax,
+                         job.sampled.evaluations)
+        how = (
+            f"interval branch and bound: {res.boxes} boxes, gap {gap * 100:.3g} %"
+            + STOPPED_NOTE[res.stopped]
+            + self.note
+        )
+        return Bound(s_val, value, True, how, job.sampled.argmax, job.sampled.evaluations + res.boxes)

@@ -1,0 +1,276 @@
+"""The planar arm's interval face (`certify.model.enclosures.Enclosures`): its regressor evaluated in
+outward-rounded interval arithmetic over batches of joint boxes, combined with the parameter vertices.
+
+Joint angles enter in relative-angle form (`certify.model.planar.regressor`), so M and Vm never see q_1 and
+``|d|^2`` is never formed as ``x^2 + y^2``. Link lengths are scalar intervals: products of lengths then cost
+nothing per box. Exact lengths l_1..l_(n-1) (the regressor's Y never sees l_n, which enters pi through the
+payload): an unknown part is ``Y(q, l) (pi_v - pi_k)``. Uncertain ones (MATH.md section 8.1): it is
+``Y(q, l) (pi_v - pi_k) + (Y(q, l) - Y(q, l_k)) pi_k``, the second term from `certify.model.planar.lengths`;
+for fixed q and l it is still affine in pi, so the vertex argument holds unchanged. Lengths are not split:
+the bounds are looser than for exact lengths.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import ival
+import numpy as np
+
+from ..interval import enclose, point
+from .lengths import DIFF, IV, Diff, diff_tables, part
+from .regressor import (
+    G_coefficients,
+    M_coefficients,
+    absolute_tables,
+    angle_tables,
+    dG_coefficients,
+    dM_coefficients,
+)
+from .vertices import ParameterVertices, parameter_vertices
+
+if TYPE_CHECKING:
+    from .dynamics import PlanarArm
+    from .trig import TrigForms
+
+__all__ = ["IntervalArm", "combine", "christoffel", "q_list", "vm_at"]
+
+
+def q_list(qlo: np.ndarray, qhi: np.ndarray, dims: list[int], n: int, fixed: np.ndarray | None = None):
+    """Joint intervals for boxes: searched dims from (qlo, qhi) columns, the rest fixed (default 0)."""
+    N = len(qlo)
+    out = []
+    col = {d: c for c, d in enumerate(dims)}
+    for j in range(n):
+        if j in col:
+            out.append(ival.Interval(qlo[:, col[j]].copy(), qhi[:, col[j]].copy()))
+        else:
+            v = 0.0 if fixed is None else float(fixed[j])
+            out.append(ival.Interval(np.full(N, v), np.full(N, v)))
+    return out
+
+
+def _scalar_lengths(L: list[ival.Interval]) -> list[ival.Interval]:
+    """Link lengths as scalar intervals: products of lengths then cost nothing per box."""
+    return [ival.Interval(float(L[i].inf), float(L[i].sup)) for i in range(len(L))]
+
+
+def _arr(nested, shape: tuple) -> ival.Interval:
+    """Nested lists of interval arrays (N,) -> one Interval of shape (N, *nested dims)."""
+
+    def walk(x):
+        if isinstance(x, list):
+            parts = [walk(e) for e in x]
+            return np.stack([p[0] for p in parts], -1), np.stack([p[1] for p in parts], -1)
+        lo = np.broadcast_to(np.asarray(x.inf, float), shape)
+        return lo, np.broadcast_to(np.asarray(x.sup, float), shape)
+
+    lo, hi = walk(nested)
+    # walk stacks innermost last: reverse the nesting order into (N, outer..., inner)
+    nd = lo.ndim
+    perm = [0] + list(range(nd - 1, 0, -1))
+    return ival.Interval(np.transpose(lo, perm), np.transpose(hi, perm))
+
+
+def combine(Y: ival.Interval, w: ival.Interval) -> ival.Interval:
+    """``sum_{i,p} w[v, i, p] Y[N, i, p, ...]`` -> (N, V, ...)."""
+    n_links, n_p = Y.shape[1], Y.shape[2]
+    extra = Y.shape[3:]
+    acc = None
+    for i in range(n_links):
+        for p in range(n_p):
+            wi = w[:, i, p]
+            term = Y[:, None, i, p] * wi[(None, slice(None)) + (None,) * len(extra)]
+            acc = term if acc is None else acc + term
+    return acc
+
+
+def christoffel(dY: ival.Interval) -> ival.Interval:
+    """From ``dY[..., j, k, l]`` (d/dq_j of entry (k, l)): ``c[..., i, j, k]`` (MATH.md section 1)."""
+    n = dY.shape[-1]
+    rows_lo, rows_hi = [], []
+    for i in range(n):
+        lo_j, hi_j = [], []
+        for j in range(n):
+            lo_k, hi_k = [], []
+            for k in range(n):
+                c = (dY[..., i, k, j] + dY[..., j, k, i] - dY[..., k, i, j]) * 0.5
+                lo_k.append(np.asarray(c.inf))
+                hi_k.append(np.asarray(c.sup))
+            lo_j.append(np.stack(lo_k, -1))
+            hi_j.append(np.stack(hi_k, -1))
+        rows_lo.append(np.stack(lo_j, -2))
+        rows_hi.append(np.stack(hi_j, -2))
+    return ival.Interval(np.stack(rows_lo, -3), np.stack(rows_hi, -3))
+
+
+def vm_at(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
+    """``Vm(x)_kj = sum_{link,p} w[v,link,p] sum_i c[N,link,p,i,j,k] x_i`` -> (N, V, corners, k, j)."""
+    n = c.shape[3]
+    acc = None
+    for i in range(n):
+        xi = point(X[:, :, i])  # (N, K)
+        ci = c[:, :, :, i]  # (N, link, p, j, k)
+        # combine parameters first: (N, V, j, k)
+        cv = combine(ci, w)
+        term = cv[:, :, None] * xi[:, None, :, None, None]  # (N, V, K, j, k)
+        acc = term if acc is None else acc + term
+    # transpose (j, k) -> (k, j)
+    return ival.Interval(np.swapaxes(acc.inf, -1, -2), np.swapaxes(acc.sup, -1, -2))
+
+
+class IntervalArm:
+    """Interval enclosures of a planar arm's regressors over batches of joint boxes (the interval face).
+
+    Attributes: ``pv`` the parameter vertices; ``dpi`` (V, n, 4) ``pi_v - pi_k``; ``dgpi`` (V, n, 3)
+    ``g_v pi_v - g_k pi_k`` (G uses g (m, hx, hy)); ``gpi_k`` (1, n, 3); ``pi_k`` (1, n, 4); ``lengths_k``
+    the controller's lengths (its doubles); ``lengths_diff`` the true lengths as `Diff` entries.
+    """
+
+    def __init__(self, arm: PlanarArm):
+        self.arm = arm
+        self.n = arm.n
+        self.inertial_joints = arm.inertial_joints
+        self.gravity_joints = arm.gravity_joints
+        self._inertial, self._gravity = list(arm.inertial_joints), list(arm.gravity_joints)
+        self.pv: ParameterVertices = parameter_vertices(arm)
+        pv = self.pv
+        self.dpi = pv.pi - pv.pi_k[None]  # (V, n, 4): pi_v - pi_k
+        # G uses g * (m, hx, hy): w_v = g_v pi_v - g_k pi_k
+        self.dgpi = pv.g[:, None, None] * pv.pi[:, :, :3] - pv.g_k * pv.pi_k[None, :, :3]
+        self.gpi_k = pv.g_k * pv.pi_k[None, :, :3]
+        # the controller's kinematics: nominal lengths (exact doubles)
+        b, lay = arm.box, arm.layout
+        self.lengths_k = [enclose(arm.theta_k[np.arange(b.size)[lay.length][i]]) for i in range(self.n)]
+        self.pi_k = ival.Interval(pv.pi_k.inf[None], pv.pi_k.sup[None])  # (1, n, 4)
+        # uncertain lengths: the true length (its interval), the controller's, and l - l_k (None when exact)
+        true = _scalar_lengths(pv.lengths)
+        self.lengths_diff = [
+            Diff(true[i], self.lengths_k[i], None if exact else true[i] - self.lengths_k[i])
+            for i, exact in enumerate(
+                b.lo_exact[j] == b.hi_exact[j] for j in np.arange(b.size)[lay.length]
+            )
+        ]
+        # Y uses l_1..l_(n-1) only (l_n enters pi, through the payload): the exact-length path applies when
+        # those are exact
+        self.lengths_exact = all(x.d is None for x in self.lengths_diff[:-1])
+        self._tight: TrigForms | None = None
+
+    # --- the face's attributes ------------------------------------------------------------------------
+    @property
+    def vertex_count(self) -> int:
+        return int(self.pv.pi.shape[0])
+
+    @property
+    def method_note(self) -> str:
+        return "" if self.lengths_exact else "; uncertain lengths enclosed, not split"
+
+    # --- regressors (coefficients of pi), any joint dims ----------------------------------------------
+    def _lengths(self, kinematic: list[ival.Interval] | None) -> list[ival.Interval]:
+        return _scalar_lengths(kinematic if kinematic is not None else self.pv.lengths)
+
+    def M_Y(self, qlo, qhi, dims, kinematic=None) -> ival.Interval:
+        """Coefficients ``Y[N, link, p, k, l]`` of M over the boxes (true lengths unless ``kinematic``)."""
+        N = len(qlo)
+        q = q_list(qlo, qhi, dims, self.n)
+        C, S = angle_tables(q, IV)
+        Y = M_coefficients(C, S, self._lengths(kinematic), IV)
+        return _arr(Y, (N,))  # (N, n, 4, n, n)
+
+    def Vm_Y(self, qlo, qhi, dims, kinematic=None) -> ival.Interval:
+        """Christoffel coefficients ``c[N, link, p, i, j, k]``."""
+        N = len(qlo)
+        q = q_list(qlo, qhi, dims, self.n)
+        C, S = angle_tables(q, IV)
+        dY = _arr(dM_coefficients(C, S, self._lengths(kinematic), IV), (N,))  # (N, n, 4, j, k, l)
+        return christoffel(dY)
+
+    def G_Y(self, qlo, qhi, dims, fixed=None, kinematic=None) -> ival.Interval:
+        N = len(qlo)
+        q = q_list(qlo, qhi, dims, self.n, fixed)
+        cs, ss = absolute_tables(q, IV)
+        return _arr(G_coefficients(cs, ss, self._lengths(kinematic), IV), (N,))  # (N, n, 3, n)
+
+    def dG_Y(self, qlo, qhi, dims, kinematic=None) -> ival.Interval:
+        N = len(qlo)
+        q = q_list(qlo, qhi, dims, self.n)
+        cs, ss = absolute_tables(q, IV)
+        return _arr(dG_coefficients(cs, ss, self._lengths(kinematic), IV), (N,))  # (N, n, 3, n, n)
+
+    def _diff(self, coefficients, tables, N: int) -> tuple[ival.Interval, ival.Interval]:
+        """``Y(q, l)`` and an enclosure of ``Y(q, l) - Y(q, l_k)`` over the lengths' box, as `_arr` arrays."""
+        Y = coefficients(*diff_tables(list(tables)), self.lengths_diff, DIFF)
+        return _arr(part(Y, "v"), (N,)), _arr(part(Y, "d"), (N,))
+
+    # --- the interval face (`certify.model.enclosures.Enclosures`) ----------------------------------------
+    def M(self, qlo, qhi) -> ival.Interval:
+        """``M(q; pi_v)`` (N, V, n, n) over boxes of the inertial joints."""
+        return combine(self.M_Y(qlo, qhi, self._inertial), self.pv.pi)
+
+    def M_u(self, qlo, qhi) -> ival.Interval:
+        """``M(q, theta_v) - M_k(q)`` (N, V, n, n)."""
+        dims = self._inertial
+        if self.lengths_exact:
+            return combine(self.M_Y(qlo, qhi, dims), self.dpi)
+        q = q_list(qlo, qhi, dims, self.n)
+        Y, dY = self._diff(M_coefficients, angle_tables(q, IV), len(qlo))
+        return combine(Y, self.dpi) + combine(dY, self.pi_k)
+
+    def Vm_u_coefficients(self, qlo, qhi) -> tuple[ival.Interval, ival.Interval | None]:
+        """Christoffel coefficients of the true lengths and of their change from l_k (None when exact):
+        `Vm_u_at` combines them."""
+        dims = self._inertial
+        if self.lengths_exact:
+            return self.Vm_Y(qlo, qhi, dims), None
+        q = q_list(qlo, qhi, dims, self.n)
+        dY, ddY = self._diff(dM_coefficients, angle_tables(q, IV), len(qlo))
+        return christoffel(dY), christoffel(ddY)  # linear in dM: the difference's symbols are its own
+
+    def Vm_u_at(self, c: tuple[ival.Interval, ival.Interval | None], X: np.ndarray) -> ival.Interval:
+        """``Vm_u(q, x_j)`` at corner directions X (N, K, n): (N, V, K, n, n)."""
+        A = vm_at(c[0], self.dpi, X)
+        return A if c[1] is None else A + vm_at(c[1], self.pi_k, X)
+
+    def G_u(self, qlo, qhi) -> ival.Interval:
+        """``G(q, theta_v) - G_k(q)`` (N, V, n) over boxes of the gravity joints."""
+        dims = self._gravity
+        if self.lengths_exact:
+            return combine(self.G_Y(qlo, qhi, dims), self.dgpi)
+        q = q_list(qlo, qhi, dims, self.n)
+        Y, dY = self._diff(G_coefficients, absolute_tables(q, IV), len(qlo))
+        return combine(Y, self.dgpi) + combine(dY, self.gpi_k)
+
+    def dG_u(self, qlo, qhi) -> ival.Interval:
+        """``dG/dq (q, theta_v) - dG_k/dq (q)`` (N, V, n, n)."""
+        dims = self._gravity
+        if self.lengths_exact:
+            return combine(self.dG_Y(qlo, qhi, dims), self.dgpi)
+        q = q_list(qlo, qhi, dims, self.n)
+        Y, dY = self._diff(dG_coefficients, absolute_tables(q, IV), len(qlo))
+        return combine(Y, self.dgpi) + combine(dY, self.gpi_k)
+
+    def M_k(self, qlo, qhi) -> ival.Interval:
+        """``M(q, theta_k)`` (N, 1, n, n): the controller's lengths and pi_k."""
+        return combine(self.M_Y(qlo, qhi, self._inertial, self.lengths_k), self.pi_k)
+
+    def Vm_k_coefficients(self, qlo, qhi) -> ival.Interval:
+        return self.Vm_Y(qlo, qhi, self._inertial, self.lengths_k)
+
+    def Vm_k_at(self, c: ival.Interval, X: np.ndarray) -> ival.Interval:
+        """``Vm_k(q, x_j)`` at corner directions X (N, K, n): (N, 1, K, n, n)."""
+        return vm_at(c, self.pi_k, X)
+
+    def G_k(self, qlo, qhi) -> ival.Interval:
+        """``G(q, theta_k)`` (N, 1, n)."""
+        return combine(self.G_Y(qlo, qhi, self._gravity, kinematic=self.lengths_k), self.gpi_k)
+
+    def tight_forms(self) -> TrigForms | None:
+        """The trigonometric forms (`certify.model.planar.trig`) when Y's lengths are exact and n > 1, built
+        on the first call."""
+        if not (self.lengths_exact and self.n > 1):
+            return None
+        if self._tight is None:
+            from .trig import TrigForms
+
+            self._tight = TrigForms(self)
+        return self._tight

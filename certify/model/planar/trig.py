@@ -1,0 +1,315 @@
+"""Tight bounds from the planar arm's trigonometric structure (`certify.model.enclosures.TightForms`).
+
+Over relative angles, M(q; pi_v) and the Christoffel coefficients of Vm_u(q, x) are linear forms in the basis
+``b(q) = (1, cos(phi_a - phi_b), sin(phi_a - phi_b))`` (a > b). Rotating the coefficients into the midpoint's
+eigen- (singular) basis *before* evaluating b keeps each trigonometric term once per entry, so the entry
+carrying lambda_min (sigma_max) is tight to second order near a stationary point; interval Cholesky then
+proves the bound. Used for m1 and c_u when the lengths Y sees are exact (`IntervalArm.tight_forms`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import ival
+import numpy as np
+
+from ..interval import cholesky_ok, point
+from .intervals import christoffel, q_list
+from .regressor import Backend, M_coefficients, dM_coefficients
+
+if TYPE_CHECKING:
+    from .intervals import IntervalArm
+
+__all__ = ["TrigBasisM", "TrigBasisVmNorm", "TrigForms"]
+
+
+class TrigForms:
+    """Both tight forms of one arm, over boxes of its inertial joints (the `TightForms` protocol)."""
+
+    def __init__(self, ia: IntervalArm):
+        self.dims = list(ia.inertial_joints)
+        self.M = TrigBasisM(ia)
+        self.Vm = TrigBasisVmNorm(ia, ia.dpi)
+
+    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray) -> np.ndarray:
+        """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V), kg m^2."""
+        return self.M.lambda_min_lower(qlo, qhi, self.dims)
+
+    def Vm_u_norm_upper(
+        self, qlo: np.ndarray, qhi: np.ndarray, box: np.ndarray, vertex: np.ndarray, x: np.ndarray
+    ) -> np.ndarray:
+        """Upper bounds of ``||Vm_u(q, x_m; pi_v)||_2`` (M,) over the boxes ``box`` of (qlo, qhi), with the
+        mean-value form about each box's centre intersected in (`TrigBasisVmNorm.norm_upper`)."""
+        tvn, dims = self.Vm, self.dims
+        bq = tvn.basis(qlo, qhi, dims)
+        bflat = [ival.Interval(b.inf[box], b.sup[box]) for b in bq]
+        qc = (qlo + qhi) / 2
+        b0 = tvn.basis(qc, qc, dims)
+        b0flat = [ival.Interval(b.inf[box], b.sup[box]) for b in b0]
+        half = (point(qhi) - point(qc)).sup
+        half = np.maximum(half, (point(qc) - point(qlo)).sup)[box]
+        return tvn.norm_upper(vertex, x, bflat, (b0flat, half, tvn.derivative_maps(dims)))
+
+
+
+
+class TrigBasisM:
+    """``M(q; pi_v) = sum_beta b_beta(q) K[v, beta]`` with ``b = (1, C_ab, S_ab)`` over relative angles.
+
+    Rotating the coefficient matrices into the eigenbasis W of M at a box's midpoint *before* evaluating
+    the basis functions keeps each trigonometric term once per entry of ``T = W' M W``, so the diagonal of
+    T is tight to second order near a stationary point; ``T - s I`` is then proven positive definite by
+    interval Cholesky with the smallest eigen-direction last, where off-diagonal terms enter squared.
+    """
+
+    def __init__(self, ia: IntervalArm):
+        n = self.n = ia.n
+        C, S, LF, self.pairs, nb = _linear_form_tables(n)
+        self.nb = nb
+        Y = M_coefficients(C, S, list(ia.pv.lengths), LF)  # Y[i][p][k][l]: Interval (nb,)
+        lo = np.array([[[[Y[i][p][k][l].inf for l in range(n)] for k in range(n)] for p in range(4)]
+                       for i in range(n)])
+        hi = np.array([[[[Y[i][p][k][l].sup for l in range(n)] for k in range(n)] for p in range(4)]
+                       for i in range(n)])
+        K = ival.Interval(lo, hi)  # (link, p, k, l, nb)
+        pi = ia.pv.pi  # (V, link, p)
+        acc = None
+        for i in range(n):
+            for p in range(4):
+                term = K[None, i, p] * pi[:, i, p][:, None, None, None]
+                acc = term if acc is None else acc + term
+        self.K = acc  # (V, k, l, nb)
+
+    def basis(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
+        return _trig_basis(self.pairs, self.n, qlo, qhi, dims)
+
+    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> np.ndarray:
+        """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V)."""
+        n, nb = self.n, self.nb
+        bq = self.basis(qlo, qhi, dims)  # nb intervals (N,)
+        bm = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (N, nb) approximate midpoint values
+        Kmid = (self.K.inf + self.K.sup) / 2  # (V, k, l, nb)
+        Mmid = np.einsum("nb,vklb->nvkl", bm, Kmid)
+        _, W = np.linalg.eigh(Mmid)
+        W = W[..., ::-1]  # largest eigen-direction first, smallest last
+        Wp = point(W)
+        # P[n, v, i, j, beta] = w_i' K_beta w_j, then T_ij = sum_beta b_beta P_ij,beta
+        T = [[None] * n for _ in range(n)]
+        for i in range(n):
+            for j in range(i, n):
+                acc = None
+                for beta in range(nb):
+                    coef = None
+                    for k in range(n):
+                        for l in range(n):
+                            t = Wp[..., k, i] * self.K[None, :, k, l, beta] * Wp[..., l, j]
+                            coef = t if coef is None else coef + t
+                    term = coef * bq[beta][:, None]
+                    acc = term if acc is None else acc + term
+                T[i][j] = T[j][i] = acc
+        # candidate shifts: T_nn's lower end minus the second-order effect of the off-diagonal terms
+        last = n - 1
+        s = T[last][last].inf
+        for j in range(last):
+            gap = np.maximum(T[j][j].inf - T[last][last].sup, 1e-300)
+            off = np.maximum(np.abs(T[last][j].inf), np.abs(T[last][j].sup))
+            s = s - 2.0 * off * off / gap
+        best = np.full(s.shape, -np.inf)
+        for shrink in (0.0, 1e-9, 1e-6, 1e-3):
+            cand = s - shrink * np.abs(s) - 1e-300
+            X = [[T[i][j] - (point(cand) if i == j else point(np.zeros_like(cand))) for j in range(n)]
+                 for i in range(n)]
+            ok = cholesky_ok(X, n, cand.shape)
+            best = np.where(ok & (cand > best), cand, best)
+        # the transform: lambda_min(M) >= lambda_min(T) / sigma_max(W)^2 for lambda_min(T) > 0 (Ostrowski)
+        smax2 = ival.sqr(_sigma_max(W)).sup
+        tight = np.where(best > 0, (point(np.maximum(best, 0.0)) / point(smax2)).inf, -np.inf)
+        return tight
+
+
+
+def _trig_basis(pairs, n: int, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
+    """Enclosures of the basis ``(1, cos(phi_a - phi_b), sin(phi_a - phi_b))`` over each joint box."""
+    q = q_list(qlo, qhi, dims, n)
+    N = len(qlo)
+    cs, ss = [], []
+    for a, b in pairs:
+        ang = q[b + 1]
+        for c in range(b + 2, a + 1):
+            ang = ang + q[c]
+        cs.append(ival.cos(ang))
+        ss.append(ival.sin(ang))
+    return [ival.Interval(np.ones(N), np.ones(N))] + cs + ss
+
+
+def _linear_form_tables(n: int):
+    """Angle tables whose entries are unit vectors over the basis ``(1, C_ab, S_ab)`` (a > b): evaluating the
+    regressor on them gives each coefficient as a linear form in the trigonometric basis."""
+    pairs = [(a, b) for a in range(n) for b in range(a)]
+    nb = 1 + 2 * len(pairs)
+    e0 = np.eye(1, nb, 0)[0]
+    LF = Backend(cos=None, sin=None, const=lambda x: ival.Interval(e0 * x, e0 * x))
+    one, zero = LF.const(1.0), LF.const(0.0)
+
+    def unit(k: int) -> ival.Interval:
+        e = np.zeros(nb)
+        e[k] = 1.0
+        return ival.Interval(e, e.copy())
+
+    C = [[one] * n for _ in range(n)]
+    S = [[zero] * n for _ in range(n)]
+    for idx, (a, b) in enumerate(pairs):
+        C[a][b] = C[b][a] = unit(1 + idx)
+        S[a][b] = unit(1 + len(pairs) + idx)
+        S[b][a] = zero - S[a][b]
+    return C, S, LF, pairs, nb
+
+
+class TrigBasisVmNorm:
+    """Tight ``||Vm_u(q, x)||_2`` over joint boxes, with ``Vm_u(q, x) = sum_beta b_beta(q) A_beta(x)``.
+
+    The coefficients are rotated by the singular vectors (U, V) of the midpoint matrix, ``B = U' A V``, so the
+    top singular value is carried by one linear form in the trigonometric basis (tight to second order at a
+    stationary point); ``s^2 I - B'B`` is proven positive definite by interval Cholesky with the top direction
+    last, where off-diagonal terms enter squared; and ``||A|| <= sigma_max(U) sigma_max(V) s``.
+    """
+
+    def __init__(self, ia: IntervalArm, weights: ival.Interval):
+        n = self.n = ia.n
+        C, S, LF, self.pairs, nb = _linear_form_tables(n)
+        self.nb = nb
+        dY = dM_coefficients(C, S, list(ia.pv.lengths), LF)  # dY[i][p][j][k][l]: (nb,)
+        lo = np.array([[[[[dY[i][p][j][k][l].inf for l in range(n)] for k in range(n)] for j in range(n)]
+                         for p in range(4)] for i in range(n)])
+        hi = np.array([[[[[dY[i][p][j][k][l].sup for l in range(n)] for k in range(n)] for j in range(n)]
+                         for p in range(4)] for i in range(n)])
+        # (link, p, nb, i, j, k)
+        c = christoffel(ival.Interval(np.moveaxis(lo, -1, 2), np.moveaxis(hi, -1, 2)))
+        acc = None
+        for li in range(n):
+            for p in range(4):
+                term = c[None, li, p] * weights[:, li, p][:, None, None, None, None]
+                acc = term if acc is None else acc + term
+        self.c = acc  # (V, nb, i, j, k)
+
+    def derivative_maps(self, dims: list[int]) -> list[np.ndarray]:
+        """``D_j`` (nb x nb, entries 0/+-1) with ``d b / d q_j = D_j b``: d C_ab = -S_ab, d S_ab = C_ab when
+        ``b < j <= a`` (a > b), else 0."""
+        pairs = self.pairs
+        P = len(pairs)
+        out = []
+        for j in dims:
+            D = np.zeros((self.nb, self.nb))
+            for idx, (a, b) in enumerate(pairs):
+                if b < j <= a:
+                    D[1 + idx, 1 + P + idx] = -1.0  # d C = -S
+                    D[1 + P + idx, 1 + idx] = 1.0  # d S = C
+            out.append(D)
+        return out
+
+    def basis(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
+        return _trig_basis(self.pairs, self.n, qlo, qhi, dims)
+
+    def norm_upper(
+        self,
+        v: np.ndarray,
+        x: np.ndarray,
+        bq: list[ival.Interval],
+        centre: tuple[list[ival.Interval], np.ndarray, list[np.ndarray]] | None = None,
+    ) -> np.ndarray:
+        """Upper bounds of ``||Vm_u(q, x)||_2`` for flat batches: vertex indices v (M,), directions x (M, n),
+        and the basis functions' enclosures over each entry's joint box, bq: nb x (M,). With ``centre =
+        (b(q_c), half-widths (M, d), [D_j])`` the mean-value form ``T(q_c) + sum_j [-w_j, w_j] dT/dq_j(Q)`` is
+        intersected in: second order where the rotated top entry is stationary."""
+        n, nb = self.n, self.nb
+        eps = np.finfo(float).eps
+        # A_beta,kj = sum_i c[v, beta, i, j, k] x_i as mid +- rad (n terms; gamma_n bounds the rounding)
+        cm = (self.c.inf + self.c.sup) / 2
+        cr = (self.c.sup - self.c.inf) / 2 * (1 + 4 * eps)
+        g_n = (n + 2) * eps / (1 - (n + 2) * eps)
+        Am = np.einsum("mbijk,mi->mbkj", cm[v], x, optimize=True)
+        Ar = np.einsum("mbijk,mi->mbkj", cr[v] + g_n * np.abs(cm[v]), np.abs(x), optimize=True)
+        Ar = Ar * (1 + 4 * (n + 2) * eps) + 1e-300
+        bc = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (M, nb)
+        br = np.stack([(b.sup - b.inf) / 2 for b in bq], -1) * (1 + 4 * eps)
+        U, _, Vt = np.linalg.svd(np.einsum("mb,mbij->mij", bc, Am, optimize=True))
+        V = np.swapaxes(Vt, -1, -2)
+        aU, aV = np.abs(U), np.abs(V)
+        # B_beta = U' A_beta V, then T = sum_beta b_beta B_beta, as mid +- rad. Each float product or sum has
+        # its error bounded a priori by gamma_k sum |terms| (Higham, Accuracy and Stability, section 3.5); the
+        # radii use the *rotated* magnitudes |B_beta|, small off the top direction: that is the point.
+        k1 = n * n + 2
+        g1 = k1 * eps / (1 - k1 * eps)
+        Bm = np.einsum("mki,mbkj,mjs->mbis", U, Am, V, optimize=True)
+        Br = np.einsum("mki,mbkj,mjs->mbis", aU, Ar + g1 * np.abs(Am), aV, optimize=True) * (1 + 2 * k1 * eps)
+        k2 = nb + 2
+        g2 = k2 * eps / (1 - k2 * eps)
+        Tm = np.einsum("mb,mbis->mis", bc, Bm, optimize=True)
+        absB = np.abs(Bm)
+        Tr = np.einsum("mb,mbis->mis", np.abs(bc), Br + g2 * absB, optimize=True)
+        Tr = Tr + np.einsum("mb,mbis->mis", br, absB + Br, optimize=True)
+        Tr = Tr * (1 + 2 * k2 * eps) + 1e-300
+        B = [[point(Tm[:, r, c]) + ival.Interval(-Tr[:, r, c], Tr[:, r, c]) for c in range(n)]
+             for r in range(n)]
+        if centre is not None:
+            b0, half, Ds = centre
+            c0 = np.stack([(b.inf + b.sup) / 2 for b in b0], -1)
+            r0 = np.stack([(b.sup - b.inf) / 2 for b in b0], -1) * (1 + 4 * eps)
+            Cm = np.einsum("mb,mbis->mis", c0, Bm, optimize=True)
+            Cr = np.einsum("mb,mbis->mis", np.abs(c0), Br + g2 * absB, optimize=True)
+            Cr = Cr + np.einsum("mb,mbis->mis", r0, absB + Br, optimize=True)
+            g3 = (nb + 2 * len(Ds) + 4) * eps / (1 - (nb + 2 * len(Ds) + 4) * eps)
+            for jj, D in enumerate(Ds):
+                dc = bc @ D.T  # d b / d q_j over the box, as mid +- rad (D has entries 0/+-1: exact)
+                dr = br @ np.abs(D).T
+                Dm = np.einsum("mb,mbis->mis", dc, Bm, optimize=True)
+                Dr = np.einsum("mb,mbis->mis", np.abs(dc), Br + g2 * absB, optimize=True)
+                Dr = Dr + np.einsum("mb,mbis->mis", dr, absB + Br, optimize=True)
+                Cr = Cr + half[:, jj][:, None, None] * (np.abs(Dm) + Dr * (1 + g3))
+            Cr = Cr * (1 + 2 * g3) + 1e-300
+            B = [[ival.Interval(
+                np.maximum((point(Tm[:, r, c]) - point(Tr[:, r, c])).inf,
+                           (point(Cm[:, r, c]) - point(Cr[:, r, c])).inf),
+                np.minimum((point(Tm[:, r, c]) + point(Tr[:, r, c])).sup,
+                           (point(Cm[:, r, c]) + point(Cr[:, r, c])).sup),
+            ) for c in range(n)] for r in range(n)]
+        G = [[None] * n for _ in range(n)]
+        for a in range(n):
+            for b in range(a, n):
+                g = None
+                for k in range(n):
+                    t = B[k][a] * B[k][b]
+                    g = t if g is None else g + t
+                G[a][b] = G[b][a] = g
+        s2 = G[0][0].sup
+        for j in range(1, n):
+            off = np.maximum(np.abs(G[0][j].inf), np.abs(G[0][j].sup))
+            room = np.maximum(s2 - G[j][j].sup, 1e-300)
+            s2 = s2 + 2.0 * off * off / room
+        order = list(range(n - 1, -1, -1))  # the top direction (0) last
+        best = np.full(s2.shape, np.inf)
+        for grow in (0.0, 1e-6, 1e-3, 1e-1):
+            cand = s2 * (1 + grow) + 1e-300
+            Xm = [[(point(cand) if a == b else point(np.zeros_like(cand))) - G[order[a]][order[b]]
+                   for b in range(n)]
+                  for a in range(n)]
+            best = np.where(cholesky_ok(Xm, n, cand.shape) & (cand < best), cand, best)
+        ok = np.isfinite(best)
+        bound = ival.sqrt(point(np.where(ok, best, 0.0))) * _sigma_max(U) * _sigma_max(V)
+        return np.where(ok, bound.sup, np.inf)
+
+
+def _sigma_max(W: np.ndarray) -> ival.Interval:
+    """Enclosure containing sigma_max(W) for nearly orthogonal W (M, n, n): sqrt(1 + ||W'W - I||_F)."""
+    n = W.shape[-1]
+    Wp = point(W)
+    dev = point(np.zeros(W.shape[:-2]))
+    for a in range(n):
+        for b in range(n):
+            g = None
+            for k in range(n):
+                t = Wp[..., k, a] * Wp[..., k, b]
+                g = t if g is None else g + t
+            dev = dev + ival.sqr(g - (1.0 if a == b else 0.0))
+    return ival.sqrt(1.0 + ival.sqrt(dev))
