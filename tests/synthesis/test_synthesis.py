@@ -69,6 +69,29 @@ def test_addendum_beats_baseline_when_alpha_above_one_pays():
     assert np.allclose(base.Kp, base.Kp[0, 0] * np.eye(2)) and np.allclose(base.Kv, base.Kv[0, 0] * np.eye(2))
 
 
+def _sampled_torque(out, d, count=4000, seed=0) -> np.ndarray:
+    """Per joint, the largest |T_i| of controller (14) (`certify.model.control_torque`, evaluated directly)
+    over states drawn in the set the design's torque bound covers: around the desired trajectory, with
+    ``||E|| <= e_max`` and ``||S|| <= s_max``, most of them near the spheres (planar2-payload has no joint
+    limits, so every q is in the operating set)."""
+    from certify.model import control_torque
+
+    assert out.spec.robot.joint_limits is None
+    rng = np.random.default_rng(seed)
+    n, traj = d.Kp.shape[0], out.trajectory
+
+    def ball(radius: float) -> np.ndarray:
+        v = rng.normal(size=(count, n))
+        return radius * v / np.linalg.norm(v, axis=1, keepdims=True) * rng.uniform(0.8, 1.0, (count, 1))
+
+    t = rng.uniform(0.0, 2 * np.pi, count)  # one period of the sinusoid
+    E, S = ball(d.torque.e_max), ball(d.torque.s_max)
+    q_d, qd_d, qdd_d = traj.q(t), traj.qd(t), traj.qdd(t)
+    q, qd = q_d - E, qd_d - (S - d.alpha * E)  # S = Edot + alpha E
+    T = control_torque(out.arm, d.alpha, d.Kp, d.Kv, q, qd, q_d, qd_d, qdd_d)
+    return np.max(np.abs(T), axis=0)
+
+
 def test_torque_limits_are_respected_when_feasible():
     out = fast_outcome("planar2-payload")
     c = out.constants
@@ -77,20 +100,30 @@ def test_torque_limits_are_respected_when_feasible():
 
     ctrl = dataclasses.replace(out.spec.controller, limits=Limits(400.0, 100.0, (5000.0, 4000.0)))
     spec = dataclasses.replace(out.spec, controller=ctrl)
-    c = estimate_constants(spec, out.arm, out.trajectory, operating_set(spec.robot, out.trajectory), budget=Budget.fast())
+    opset = operating_set(spec.robot, out.trajectory)
+    c = estimate_constants(spec, out.arm, out.trajectory, opset, budget=Budget.fast())
     d, _ = synthesize(c, 2, ctrl.limits, ctrl.alpha_range, spec.initial_error, grid=9)
     assert d is not None and d.ok
     assert all(b <= lim for b, lim in zip(d.torque.bound, d.torque.limits))
-    # tight limits: never a design that claims to be within them while its bound says otherwise
+    # the promise itself: controller (14) stays within the bound (so within the limits) wherever Theorem 1's
+    # envelope lets the state go, and the bound is posed on that envelope, not on the search's guess of it
+    assert (d.torque.e_max, d.torque.s_max) == (d.ultimate.envelope_E, d.ultimate.envelope_S)
+    assert np.all(_sampled_torque(out, d) <= np.array(d.torque.bound))
+    # limits no design can meet (20 and 10 N m): a design is still reported, it still proves Theorem 1 (the
+    # verdict's reason is then the torque, by how much, not a Theorem 1 failure of gains shrunk for nothing),
+    # and it does not claim the limits: its bound, honest over its own envelope, exceeds them
     tight = Limits(400.0, 100.0, (20.0, 10.0))
     d2, pts = synthesize(c, 2, tight, ctrl.alpha_range, spec.initial_error, grid=5)
-    if d2 is not None and d2.torque is not None:
-        assert d2.torque.within == all(b <= lim for b, lim in zip(d2.torque.bound, d2.torque.limits))
-        assert not d2.ok or d2.torque.within
-    # limits no design can meet: the design reported still proves Theorem 1 (the verdict's reason is then
-    # the torque, by how much, not a Theorem 1 failure of gains shrunk for nothing)
-    if d2 is not None and not d2.ok:
-        assert d2.ultimate.holds and not d2.torque.within
+    assert d2 is not None and d2.torque is not None
+    assert d2.torque.within == all(b <= lim for b, lim in zip(d2.torque.bound, d2.torque.limits))
+    assert not d2.ok or d2.torque.within
+    assert d2.ultimate.holds and d2.ultimate.initial_error_covered
+    assert not d2.ok and not d2.torque.within and d2.certified_torque is None
+    assert d2.reasons == (d2.torque.why,)
+    over = zip(d2.torque.bound, tight.torque, strict=True)
+    assert all(f"{b:.4g} > {lim:g} N m" in d2.torque.why for b, lim in over)  # by how much, joint by joint
+    assert (d2.torque.e_max, d2.torque.s_max) == (d2.ultimate.envelope_E, d2.ultimate.envelope_S)
+    assert np.all(_sampled_torque(out, d2) <= np.array(d2.torque.bound))
 
 
 @pytest.mark.parametrize("failure", ["raise", "infeasible", "inaccurate-garbage"])
