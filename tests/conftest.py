@@ -13,7 +13,9 @@ PROBLEMS = sorted((ROOT / "problems").glob("*.yaml"))
 
 @functools.cache
 def fast_outcome(name: str):
-    """`certify.pipeline.run(..., fast=True)` on problems/NAME.yaml, computed once per session."""
+    """`certify.pipeline.run(..., fast=True)` on problems/NAME.yaml, computed once per session.
+
+    The suite's one cache of the fast pipeline: tests/bounds's ``outcome`` fixture reads it too."""
     from certify.pipeline import run
     from certify.spec import load_spec
 

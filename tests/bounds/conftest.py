@@ -1,31 +1,19 @@
-"""One fast run of every shipped problem, computed once per session and shared by tests/bounds."""
+"""The fast run of every shipped problem as a session fixture for tests/bounds (the run itself is cached
+once for the whole suite, by `tests.conftest.fast_outcome`)."""
 
 from __future__ import annotations
 
-import functools
-from pathlib import Path
-
 import pytest
+
+from tests.conftest import PROBLEMS, fast_outcome
 
 from .sampler import Problem
 
-PROBLEMS_DIR = Path(__file__).resolve().parents[2] / "problems"
-PROBLEM_FILES = sorted(p.name for p in PROBLEMS_DIR.glob("*.yaml"))
 
-
-@functools.cache
-def _run(file_name: str):
-    """`certify.pipeline.run(load_spec(problems/FILE), fast=True)`, cached for the session."""
-    from certify.pipeline import run
-    from certify.spec import load_spec
-
-    return run(load_spec(PROBLEMS_DIR / file_name), fast=True)
-
-
-@pytest.fixture(scope="session", params=PROBLEM_FILES, ids=[Path(f).stem for f in PROBLEM_FILES])
+@pytest.fixture(scope="session", params=[p.stem for p in PROBLEMS])
 def outcome(request):
-    """The `Outcome` of a fast run of one shipped problem (parametrized by file name)."""
-    return _run(request.param)
+    """The `Outcome` of a fast run of one shipped problem (parametrized by problem name)."""
+    return fast_outcome(request.param)
 
 
 @pytest.fixture(scope="session")
