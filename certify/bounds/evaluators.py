@@ -43,7 +43,7 @@ def flat_max(x: np.ndarray) -> np.ndarray:
 def m1_lower(enc: Enclosures, tight: TightForms | None) -> Evaluate:
     """Lower bounds of lambda_min(M): Weyl's around the verified midpoint spectrum, or the tight form's."""
 
-    def evaluate(lo, hi, _t):
+    def evaluate(lo, hi, _t):  # m1 = inf lambda_min(M(q, theta)), MATH.md section 2
         weyl = lambda_bounds(enc.M(lo, hi))[0]  # (N, V)
         best = weyl if tight is None else np.maximum(weyl, tight.lambda_min_lower(lo, hi))
         return best.min(axis=1)
@@ -52,11 +52,11 @@ def m1_lower(enc: Enclosures, tight: TightForms | None) -> Evaluate:
 
 
 def m2_upper(enc: Enclosures) -> Evaluate:
-    return lambda lo, hi, _t: flat_max(lambda_bounds(enc.M(lo, hi))[1])
+    return lambda lo, hi, _t: flat_max(lambda_bounds(enc.M(lo, hi))[1])  # m2 = sup lambda_max(M); section 2
 
 
 def m3_upper(enc: Enclosures) -> Evaluate:
-    return lambda lo, hi, _t: flat_max(sym_norm_upper(enc.M_u(lo, hi)))
+    return lambda lo, hi, _t: flat_max(sym_norm_upper(enc.M_u(lo, hi)))  # m3 = sup ||M - M_k||; section 2
 
 
 # ---- Coriolis: c_u = sup ||Vm_u(q, v)||, c'_u = sup ||Vm_u(q, v) v|| over unit v ---------------------------
@@ -139,4 +139,4 @@ def g_u_upper(enc: Enclosures, goal: np.ndarray | None) -> Evaluate:
 
 
 def L_g_upper(enc: Enclosures) -> Evaluate:
-    return lambda lo, hi, _t: flat_max(sym_norm_upper(enc.dG_u(lo, hi)))
+    return lambda lo, hi, _t: flat_max(sym_norm_upper(enc.dG_u(lo, hi)))  # L_g = sup ||dG_u/dq||; section 4

@@ -66,11 +66,3 @@ class ParameterBox:
     def index(self, name: str) -> int:
         """The index of the entry named by its spec key path."""
         return self.names.index(name)
-
-    @staticmethod
-    def point(theta: np.ndarray, like: ParameterBox) -> ParameterBox:
-        """The box that is the single point ``theta`` (so theta_k = theta), with the groups of ``like``."""
-        th = np.asarray(theta, float)
-        exact = tuple(Fraction(x) for x in th)
-        return ParameterBox(like.names, th.copy(), th.copy(), th.copy(), exact, exact, exact, like.bodies,
-                            like.payload, like.gravity, like.viscous)
