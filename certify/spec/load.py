@@ -27,7 +27,6 @@ from fractions import Fraction
 from functools import partial
 from typing import Any, ClassVar, Literal, TypeVar
 
-import numpy as np
 import yaml
 
 from certify.errors import SpecError
@@ -438,6 +437,8 @@ def _matrix(node: Any, path: str, n: int) -> tuple[tuple[float, ...], ...]:
     for i, row in enumerate(node):
         if not isinstance(row, list) or len(row) != n:
             raise _Invalid(f"{path}[{i}]", shape, row)
+    import numpy as np  # here, not at the top: refusing a spec without gains never waits for NumPy's import
+
     a = np.array([[_number(x, f"{path}[{i}][{j}]", R.GAIN) for j, x in enumerate(row)] for i, row in enumerate(node)])
     scale = float(np.max(np.abs(a)))
     for i, j in zip(*np.triu_indices(n, 1), strict=True):
