@@ -3,20 +3,20 @@ Fd_k,i|``, ``f_s = ||coulomb bounds||``, ``t_d`` the disturbance bound, each rou
 
 f_d compares the true coefficient, anywhere in the box of the decimals the user wrote (``lo_exact``,
 ``hi_exact``), with the controller's ``Fd_k``, the double it runs (``Fraction(nominal)`` is that double's
-exact value, not a guess at a decimal).
+exact value, not a guess at a decimal). The Coulomb and disturbance bounds are the decimals written
+(`certify.spec.types.exact`: 0.3 is 3/10, which the double 0.3 is just below), enclosed outward.
 """
 
 from __future__ import annotations
 
 from fractions import Fraction
 
-import numpy as np
-
 from ..model.parameters import ParameterBox
-from ..spec.types import Friction
+from ..model.interval import enclose
+from ..spec.types import Friction, exact
 from .constants import Bound, Constants
 from .rounding import up
-from .verified import point, vector_norm_upper
+from .verified import vector_norm_upper
 
 __all__ = ["friction_constants"]
 
@@ -32,9 +32,9 @@ def friction_constants(
         default=Fraction(0),
     )
     fr = friction
-    f_s = vector_norm_upper([point(np.array(up(c))) for c in fr.coulomb]) if fr.coulomb else 0.0
+    f_s = vector_norm_upper([enclose(exact(c)) for c in fr.coulomb]) if fr.coulomb else 0.0
     return (
         Bound(sampled.f_d.sampled, up(f_d), True, "exact from the spec's decimals, rounded up"),
         Bound(sampled.f_s.sampled, float(f_s), True, "||coulomb||, rounded up"),
-        Bound(sampled.t_d.sampled, up(fr.disturbance), True, "spec, rounded up"),
+        Bound(sampled.t_d.sampled, up(exact(fr.disturbance)), True, "spec, rounded up"),
     )

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-__all__ = ["up", "shortest_decimal"]
+__all__ = ["down", "up"]
 
 
 def up(x: float | Fraction) -> float:
@@ -19,11 +19,7 @@ def up(x: float | Fraction) -> float:
     return f if Fraction(f) >= Fraction(x) else math.nextafter(f, math.inf)
 
 
-def shortest_decimal(x: float) -> Fraction:
-    """The decimal a double came from in the spec, re-read from its shortest representation.
-
-    Only for spec numbers the loader keeps as doubles alone (the sinusoid's amplitude, omega, phase): it
-    is the decimal the user wrote whenever that decimal has at most 17 significant digits, and the nearest
-    short decimal otherwise (the exact one is not available there).
-    """
-    return Fraction(repr(float(x)))
+def down(x: float | Fraction) -> float:
+    """The largest double <= x."""
+    f = float(x)
+    return f if Fraction(f) <= Fraction(x) else math.nextafter(f, -math.inf)

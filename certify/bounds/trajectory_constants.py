@@ -13,11 +13,12 @@ import ival
 import numpy as np
 
 from ..model.trajectory import DesiredTrajectory
-from ..spec.types import PointToPoint, Sinusoid, TrajectoryBounds
+from ..model.interval import enclose
+from ..spec.types import PointToPoint, Sinusoid, TrajectoryBounds, exact
 from .branch_and_bound import maximize_bound
 from .constants import Bound, Constants
 from .jobs import STOPPED_NOTE, BBSettings
-from .rounding import shortest_decimal, up
+from .rounding import up
 from .verified import point, vector_norm_upper
 
 __all__ = ["trajectory_constants"]
@@ -28,9 +29,9 @@ def trajectory_constants(
 ) -> tuple[Bound, Bound]:
     """v_d = sup ||qd_d|| and lambda3 = sup ||qdd_d|| over all t >= 0, rigorous (MATH.md section 2)."""
     sp = tr.spec
-    if isinstance(sp, PointToPoint):
-        d = vector_norm_upper([point(np.array(g)) - point(np.array(s)) for g, s in zip(sp.goal, sp.start)])
-        D = point(np.array(sp.duration))
+    if isinstance(sp, PointToPoint):  # the move the spec writes: its decimals, enclosed outward
+        d = vector_norm_upper([enclose(exact(g) - exact(s)) for g, s in zip(sp.goal, sp.start, strict=True)])
+        D = enclose(exact(sp.duration))
         vd = (point(np.array(d)) * 15.0 / 8.0 / D).sup
         l3 = (point(np.array(d)) * 10.0 / ival.sqrt(point(np.array(3.0))) / (D * D)).sup
         how = "closed form (15/8 and 10/sqrt(3) of the quintic), outward rounded"
@@ -38,14 +39,14 @@ def trajectory_constants(
                 Bound(sampled.lambda3.sampled, float(l3), True, how))
     if isinstance(sp, TrajectoryBounds):
         how = "given in the spec, rounded up"
-        return (Bound(sampled.v_d.sampled, up(sp.velocity), True, how),
-                Bound(sampled.lambda3.sampled, up(sp.acceleration), True, how))
+        return (Bound(sampled.v_d.sampled, up(exact(sp.velocity)), True, how),
+                Bound(sampled.lambda3.sampled, up(exact(sp.acceleration)), True, how))
     assert isinstance(sp, Sinusoid)
     # The desired trajectory is the one the spec writes, with its decimals (0.8 rad/s is 4/5, not the double
-    # nearest to it): the shortest decimal of each double is the number the user wrote, and every number
-    # below is its outward enclosure. (The controller's floating-point evaluation of q_d(t) is outside the
-    # model, like the rest of its floating-point arithmetic.)
-    dec = [[shortest_decimal(x) for x in xs] for xs in (sp.amplitude, sp.omega, sp.phase)]
+    # nearest to it, carried by the spec as `Written` numbers), and every number below is its outward
+    # enclosure. (The controller's floating-point evaluation of q_d(t) is outside the model, like the rest of
+    # its floating-point arithmetic.)
+    dec = [[exact(x) for x in xs] for xs in (sp.amplitude, sp.omega, sp.phase)]
     A, w, ph = ([ival.Interval(x, x) for x in xs] for xs in dec)
     period = _common_period(dec[1], dec[0])
     out = []

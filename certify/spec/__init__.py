@@ -18,6 +18,8 @@ from .types import Spec as Spec
 from .types import Trajectory as Trajectory
 from .types import TrajectoryBounds as TrajectoryBounds
 from .types import Uncertain as Uncertain
+from .types import Written as Written
+from .types import exact as exact
 
 __all__ = [
     "ControllerSpec",
@@ -34,6 +36,8 @@ __all__ = [
     "Trajectory",
     "TrajectoryBounds",
     "Uncertain",
+    "Written",
+    "exact",
     "load_spec",
     "parse_spec",
 ]

@@ -47,6 +47,7 @@ from certify.spec.types import (
     Trajectory,
     TrajectoryBounds,
     Uncertain,
+    Written,
 )
 
 __all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_NODES", "load_spec", "parse_spec"]
@@ -342,8 +343,9 @@ def _exact(node: Any, path: str, rng: Range = _ANY) -> Fraction:
     return q
 
 
-def _number(node: Any, path: str, rng: Range = _ANY) -> float:
-    return float(_exact(node, path, rng))
+def _number(node: Any, path: str, rng: Range = _ANY) -> Written:
+    """A number as the double the stages use, carrying the exact decimal written (`Written`)."""
+    return Written(_exact(node, path, rng))
 
 
 def _integer(node: Any, path: str, minimum: int, maximum: int) -> int:
@@ -465,12 +467,12 @@ def _matrix(node: Any, path: str, n: int) -> tuple[tuple[float, ...], ...]:
     return tuple(tuple(float(x) for x in row) for row in a)
 
 
-def _floats(values: Sequence[Fraction]) -> tuple[float, ...]:
-    return tuple(float(v) for v in values)
+def _floats(values: Sequence[Fraction]) -> tuple[Written, ...]:
+    return tuple(Written(v) for v in values)
 
 
-def _float_pair(pair: Interval) -> tuple[float, float]:
-    return float(pair[0]), float(pair[1])
+def _float_pair(pair: Interval) -> tuple[Written, Written]:
+    return Written(pair[0]), Written(pair[1])
 
 
 # Parsers of one field, all ``(node, path) -> value``.

@@ -11,6 +11,8 @@ from fractions import Fraction
 from typing import Literal
 
 __all__ = [
+    "Written",
+    "exact",
     "Uncertain",
     "Link",
     "Payload",
@@ -26,6 +28,31 @@ __all__ = [
     "SimulationSpec",
     "Spec",
 ]
+
+
+class Written(float):
+    """A number as the spec writes it: the double every floating-point stage computes with, and ``exact``,
+    the decimal the user wrote (``0.3`` is 3/10, not the double just below it), so that an enclosure
+    contains the user's number instead of re-guessing it from the double (SPEC.md section 1).
+
+    Arithmetic gives plain floats; comparisons, hashing, ``repr`` and JSON are the double's.
+    """
+
+    __slots__ = ("exact",)
+
+    def __new__(cls, value: Fraction) -> Written:
+        obj = super().__new__(cls, float(value))
+        obj.exact = Fraction(value)
+        return obj
+
+    def __reduce__(self):
+        return (Written, (self.exact,))
+
+
+def exact(x: float | Fraction) -> Fraction:
+    """The exact number ``x`` stands for: the decimal written in the spec (a `Written`), else the value of
+    the double or rational itself (a number built in code is what it is)."""
+    return x.exact if isinstance(x, Written) else Fraction(x)
 
 
 @dataclass(frozen=True)

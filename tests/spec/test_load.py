@@ -163,7 +163,10 @@ def test_gains_and_limits_are_floats(valid_text: str) -> None:
     assert spec.controller.Kp is not None and isinstance(spec.trajectory, Sinusoid)
     values = [*spec.controller.Kp[0], spec.controller.limits.kp_max, *spec.trajectory.amplitude]
     values += [spec.initial_error, spec.simulation.duration, *(spec.controller.limits.torque or ())]
-    assert all(type(v) is float for v in values)
+    # doubles for every floating-point stage; a spec number also remembers the decimal it was written as
+    assert all(isinstance(v, float) and float(v) == v for v in values)
+    assert all(type(v) is float for v in spec.controller.Kp[0])
+    assert spec.trajectory.amplitude[0].exact == Fraction(str(spec.trajectory.amplitude[0]))
 
 
 def test_spec_md_example_is_valid() -> None:

@@ -8,10 +8,17 @@ payload): an unknown part is ``Y(q, l) (pi_v - pi_k)``. Uncertain ones (MATH.md 
 ``Y(q, l) (pi_v - pi_k) + (Y(q, l) - Y(q, l_k)) pi_k``, the second term from `certify.model.planar.lengths`;
 for fixed q and l it is still affine in pi, so the vertex argument holds unchanged. Lengths are not split:
 the bounds are looser than for exact lengths.
+
+An exact length is the decimal the user wrote (SPEC.md section 1), and the controller runs the double
+nearest to it: where the two differ (0.35, not 0.5), the unknown part keeps a term ``(Y(q, l) - Y(q, l_k))
+pi_k`` of about one ulp. It is enclosed once, over every joint angle (`_ulp_terms`), and added to each box's
+enclosure (and, as a norm, to the tight trigonometric form's), so the exact-length path stays exact in real
+arithmetic without giving up its tight forms.
 """
 
 from __future__ import annotations
 
+from fractions import Fraction
 from typing import TYPE_CHECKING
 
 import ival
@@ -145,16 +152,50 @@ class IntervalArm:
         self.pi_k = ival.Interval(pv.pi_k.inf[None], pv.pi_k.sup[None])  # (1, n, 4)
         # uncertain lengths: the true length (its interval), the controller's, and l - l_k (None when exact)
         true = _scalar_lengths(pv.lengths)
+        idx = np.arange(b.size)[lay.length]
+        exact = [b.lo_exact[j] == b.hi_exact[j] for j in idx]
+        # l - l_k is exactly zero only for an exact length whose decimal is the controller's double
+        same = [e and Fraction(arm.theta_k[j]) == b.lo_exact[j] for e, j in zip(exact, idx, strict=True)]
         self.lengths_diff = [
-            Diff(true[i], self.lengths_k[i], None if exact else true[i] - self.lengths_k[i])
-            for i, exact in enumerate(
-                b.lo_exact[j] == b.hi_exact[j] for j in np.arange(b.size)[lay.length]
-            )
+            Diff(true[i], self.lengths_k[i], None if same[i] else true[i] - self.lengths_k[i])
+            for i in range(self.n)
         ]
         # Y uses l_1..l_(n-1) only (l_n enters pi, through the payload): the exact-length path applies when
         # those are exact
-        self.lengths_exact = all(x.d is None for x in self.lengths_diff[:-1])
+        self.lengths_exact = all(exact[:-1])
+        self._ulp = self._ulp_terms() if self.lengths_exact and not all(same[:-1]) else None
         self._tight: TrigForms | None = None
+
+    def _ulp_terms(self) -> dict[str, ival.Interval]:
+        """Enclosures over every joint angle of ``(Y(q, l) - Y(q, l_k)) pi_k`` for M, the Christoffel
+        coefficients, G and dG/dq: the exact lengths whose decimal is not the controller's double."""
+        diffs = self.lengths_diff
+        every = np.full((1, self.n), -4.0), np.full((1, self.n), 4.0)  # more than a turn: all angles
+        q_in = q_list(every[0][:, self._inertial], every[1][:, self._inertial], self._inertial, self.n)
+        q_g = q_list(every[0][:, self._gravity], every[1][:, self._gravity], self._gravity, self.n)
+
+        def d_of(coefficients, tables):
+            return _arr(part(coefficients(*diff_tables(list(tables)), diffs, DIFF), "d"), (1,))
+
+        return {
+            "M": combine(d_of(M_coefficients, angle_tables(q_in, IV)), self.pi_k),  # (1, 1, n, n)
+            "c": christoffel(d_of(dM_coefficients, angle_tables(q_in, IV))),  # (1, link, p, i, j, k)
+            "G": combine(d_of(G_coefficients, absolute_tables(q_g, IV)), self.gpi_k),  # (1, 1, n)
+            "dG": combine(d_of(dG_coefficients, absolute_tables(q_g, IV)), self.gpi_k),  # (1, 1, n, n)
+        }
+
+    def ulp_vm_norm(self, x: np.ndarray) -> np.ndarray:
+        """Upper bounds (M,) of the Frobenius (so spectral) norm of the ulp term of ``Vm_u(q, x_m)`` at
+        directions x (M, n), over every q; 0 when there is none."""
+        if self._ulp is None:
+            return np.zeros(len(x))
+        A = vm_at(self._ulp["c"], self.pi_k, np.asarray(x, float)[None])  # (1, 1, M, n, n)
+        sq = ival.sqr(A)
+        total = None
+        for r in range(self.n):
+            for c in range(self.n):
+                total = sq[..., r, c] if total is None else total + sq[..., r, c]
+        return ival.sqrt(total).sup.reshape(-1)
 
     # --- the face's attributes ------------------------------------------------------------------------
     @property
@@ -211,7 +252,8 @@ class IntervalArm:
         """``M(q, theta_v) - M_k(q)`` (N, V, n, n)."""
         dims = self._inertial
         if self.lengths_exact:
-            return combine(self.M_Y(qlo, qhi, dims), self.dpi)
+            Mu = combine(self.M_Y(qlo, qhi, dims), self.dpi)
+            return Mu if self._ulp is None else Mu + self._ulp["M"]
         q = q_list(qlo, qhi, dims, self.n)
         Y, dY = self._diff(M_coefficients, angle_tables(q, IV), len(qlo))
         return combine(Y, self.dpi) + combine(dY, self.pi_k)
@@ -221,7 +263,7 @@ class IntervalArm:
         `Vm_u_at` combines them."""
         dims = self._inertial
         if self.lengths_exact:
-            return self.Vm_Y(qlo, qhi, dims), None
+            return self.Vm_Y(qlo, qhi, dims), None if self._ulp is None else self._ulp["c"]
         q = q_list(qlo, qhi, dims, self.n)
         dY, ddY = self._diff(dM_coefficients, angle_tables(q, IV), len(qlo))
         return christoffel(dY), christoffel(ddY)  # linear in dM: the difference's symbols are its own
@@ -235,7 +277,8 @@ class IntervalArm:
         """``G(q, theta_v) - G_k(q)`` (N, V, n) over boxes of the gravity joints."""
         dims = self._gravity
         if self.lengths_exact:
-            return combine(self.G_Y(qlo, qhi, dims), self.dgpi)
+            Gu = combine(self.G_Y(qlo, qhi, dims), self.dgpi)
+            return Gu if self._ulp is None else Gu + self._ulp["G"]
         q = q_list(qlo, qhi, dims, self.n)
         Y, dY = self._diff(G_coefficients, absolute_tables(q, IV), len(qlo))
         return combine(Y, self.dgpi) + combine(dY, self.gpi_k)
@@ -244,7 +287,8 @@ class IntervalArm:
         """``dG/dq (q, theta_v) - dG_k/dq (q)`` (N, V, n, n)."""
         dims = self._gravity
         if self.lengths_exact:
-            return combine(self.dG_Y(qlo, qhi, dims), self.dgpi)
+            dGu = combine(self.dG_Y(qlo, qhi, dims), self.dgpi)
+            return dGu if self._ulp is None else dGu + self._ulp["dG"]
         q = q_list(qlo, qhi, dims, self.n)
         Y, dY = self._diff(dG_coefficients, absolute_tables(q, IV), len(qlo))
         return combine(Y, self.dgpi) + combine(dY, self.gpi_k)

@@ -29,6 +29,7 @@ class TrigForms:
 
     def __init__(self, ia: IntervalArm):
         self.dims = list(ia.inertial_joints)
+        self.ulp_vm_norm = ia.ulp_vm_norm
         self.M = TrigBasisM(ia)
         self.Vm = TrigBasisVmNorm(ia, ia.dpi)
 
@@ -49,7 +50,8 @@ class TrigForms:
         b0flat = [ival.Interval(b.inf[box], b.sup[box]) for b in b0]
         half = (point(qhi) - point(qc)).sup
         half = np.maximum(half, (point(qc) - point(qlo)).sup)[box]
-        return tvn.norm_upper(vertex, x, bflat, (b0flat, half, tvn.derivative_maps(dims)))
+        tight = tvn.norm_upper(vertex, x, bflat, (b0flat, half, tvn.derivative_maps(dims)))
+        return (point(tight) + point(self.ulp_vm_norm(x))).sup  # the one-ulp term of exact lengths (intervals.py)
 
 
 

@@ -100,3 +100,61 @@ def test_tight_coriolis_norm_encloses_the_matrices_it_bounds():
             assert np.linalg.norm(Vm, 2) <= ub[m] * (1 + 1e-9) + 1e-12
 
 
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_exact_lengths_that_are_not_doubles_keep_their_one_ulp_term(seed):
+    """planar3's lengths 0.4 and 0.35 are decimals no double represents: the controller runs the doubles, the
+    true arm the decimals. Its unknown part M(q, theta_v) - M_k(q) = Y(q, l) pi_v - Y(q, l_k) pi_k, evaluated
+    in arb at 60 digits with the decimals, lies in the exact-length enclosure of a box around q, and the
+    one-ulp term it now adds, (Y(q, l) - Y(q, l_k)) pi_k, contains arb's value of that term, which is not 0
+    (whether dropping it lets a bound fall below the truth depends on the rounding of the rest: at 1e-17 it
+    is below what a float test can see, which is why it is enclosed rather than argued away)."""
+    from flint import ctx
+
+    from certify.model.planar.regressor import G_coefficients, absolute_tables
+    from certify.spec import load_spec
+
+    arm = manipulator_for(load_spec(ROOT / "problems" / "planar3-coulomb.yaml").robot)
+    ia = arm.enclosures()
+    assert ia.lengths_exact and ia._ulp is not None
+    rng = np.random.default_rng(seed)
+    old, ctx.dps = ctx.dps, 60
+    try:
+        L = [arb("0.4"), arb("0.35"), arb("0.25")]  # the decimals the spec writes
+        Lk = [arb(float(x)) for x in (0.4, 0.35, 0.25)]  # the doubles the controller runs
+        ball = lambda a, b: arb(float(a)).union(arb(float(b)))  # noqa: E731
+        pi_v = [[ball(ia.pv.pi.inf[0, i, p], ia.pv.pi.sup[0, i, p]) for p in range(4)] for i in range(3)]
+        pi_k = [[ball(ia.pv.pi_k.inf[i, p], ia.pv.pi_k.sup[i, p]) for p in range(4)] for i in range(3)]
+        q = rng.uniform(-2.5, 2.5, 3)
+        qa = [arb(float(x)) for x in q]
+        Y = M_coefficients(*angle_tables(qa, ARB), L, ARB)
+        Yk = M_coefficients(*angle_tables(qa, ARB), Lk, ARB)
+        lo, hi = (q - 1e-9)[None, 1:], (q + 1e-9)[None, 1:]  # M does not see q_1
+        Mu = ia.M_u(lo, hi)  # (1, V, 3, 3)
+        missed = 0
+        for k in range(3):
+            for m in range(3):
+                exact_u = sum((Y[i][p][k][m] * pi_v[i][p] - Yk[i][p][k][m] * pi_k[i][p]
+                               for i in range(3) for p in range(4)), arb(0))
+                assert float(Mu.inf[0, 0, k, m]) <= float(exact_u.lower())
+                assert float(exact_u.upper()) <= float(Mu.sup[0, 0, k, m])
+                # the exact term the ulp enclosure stands for
+                d = sum(((Y[i][p][k][m] - Yk[i][p][k][m]) * pi_k[i][p] for i in range(3) for p in range(4)),
+                        arb(0))
+                assert float(ia._ulp["M"].inf[0, 0, k, m]) <= float(d.lower())
+                assert float(d.upper()) <= float(ia._ulp["M"].sup[0, 0, k, m])
+                missed += d.lower() > 0 or d.upper() < 0
+        assert missed  # the term is really there: some entry's difference is nonzero
+        # gravity likewise, with the absolute angles
+        qg = [arb(float(x)) for x in q]
+        Gd = G_coefficients(*absolute_tables(qg, ARB), L, ARB)
+        Gdk = G_coefficients(*absolute_tables(qg, ARB), Lk, ARB)
+        g_k = ball(ia.pv.g_k.inf, ia.pv.g_k.sup)
+        E = ia._ulp["G"]
+        for k in range(3):
+            d = sum(((Gd[i][p][k] - Gdk[i][p][k]) * g_k * pi_k[i][p] for i in range(3) for p in range(3)), arb(0))
+            # (an exact zero comes out of arb as a ball of radius 1e-61: its centre is what must be inside)
+            assert float(E.inf[0, 0, k]) <= float(d.mid()) <= float(E.sup[0, 0, k])
+    finally:
+        ctx.dps = old
