@@ -68,6 +68,8 @@ class Constants:
     sup |G_u,i(goal)| when the goal's gravity is measured (the constant the controller then adds); empty
     when the spec gives no torque limits.
     goal_gravity : sup_theta ||G_u(q_goal)|| (None without a goal): zero means eq. (22) holds.
+    goal_gravity_noise : below this, a *sampled* goal_gravity is the floating-point noise of a zero (a
+    rigorous one must be exactly 0); N m.
     """
 
     m1: Bound
@@ -86,6 +88,7 @@ class Constants:
     rest_radius: float
     goal_gravity: Bound | None = None
     feedforward: dict[str, tuple[Bound, ...]] = field(default_factory=dict)
+    goal_gravity_noise: float = 0.0
 
     @property
     def rigorous(self) -> bool:

@@ -25,7 +25,10 @@ from .constants import Bound, Constants
 from .operating_set import OperatingSet
 from .sampling import Budget, maximize
 
-__all__ = ["estimate_constants", "SearchSpace"]
+__all__ = ["GOAL_GRAVITY_NOISE", "estimate_constants", "SearchSpace"]
+
+# a sampled G_u(q_goal) below this, relative to the static torques, is floating-point noise of a zero
+GOAL_GRAVITY_NOISE = 1e-12
 
 Progress = Callable[[str], None]
 
@@ -171,7 +174,7 @@ def estimate_constants(
     gu = _sup(G_space, g_u, budget, rng)
     L_g = _sup(G_space, lambda q, th, v: _spectral(arm.dG(q, th) - arm.dG(q, theta_k)), budget, rng)
 
-    goal_gravity = None
+    goal_gravity, goal_noise = None, 0.0
     if goal is not None:
         P_space = SearchSpace(arm, np.array([], dtype=int), gravitational, False, jb)
         small = Budget(2_000, 500, 2, budget.max_vertices)
@@ -181,6 +184,12 @@ def estimate_constants(
             small,
             rng,
         )
+        # the floating-point noise of that difference of two static torques: relative to their size
+        # (at a few fixed poses and the box's ends, no random draw)
+        qs = np.stack([np.asarray(goal, float), np.zeros(n), jb[:, 0], jb[:, 1]])
+        ths = np.stack([theta_k, box.lo, box.hi])
+        scale = float(np.max(np.linalg.norm(arm.G(qs[:, None, :], ths[None, :, :]), axis=-1)))
+        goal_noise = GOAL_GRAVITY_NOISE * max(scale, 1.0)
 
     fric = spec.robot.friction
     vis = list(box.viscous)
@@ -246,5 +255,6 @@ def estimate_constants(
         radius=opset.radius,
         rest_radius=opset.rest_radius,
         goal_gravity=goal_gravity,
+        goal_gravity_noise=goal_noise,
         feedforward=feedforward,
     )

@@ -21,10 +21,6 @@ from .theorem1 import Theorem1
 
 __all__ = ["ConditionId", "Condition", "applicability", "Asymptotic", "asymptotic", "Theorem2", "theorem2"]
 
-# G_u(q_goal) below this (relative to g * total mass * reach) is floating-point noise of a zero
-GOAL_GRAVITY_NOISE = 1e-12
-
-
 class ConditionId(enum.Enum):
     """The applicability conditions of Theorem 2; the values are certificate.json's condition ids."""
 
@@ -64,14 +60,9 @@ class Condition:
 
 def _gravity(spec: Spec, constants: Constants) -> Condition:
     """(22): the static torque at the goal is known (no uncertainty acts on G there, or it is measured)."""
-    robot = spec.robot
     if spec.controller.gravity_at_goal != "measured" and constants.goal_gravity is not None:
-        reach = sum(link.length.hi for link in robot.links)
-        scale = robot.gravity.hi * sum(link.mass.hi for link in robot.links) * reach
-        if robot.payload is not None:
-            scale += robot.gravity.hi * robot.payload.mass.hi * reach
         # a rigorous enclosure must be exactly 0; a sampled one may carry floating-point noise
-        noise = 0.0 if constants.goal_gravity.rigorous else GOAL_GRAVITY_NOISE * max(scale, 1.0)
+        noise = 0.0 if constants.goal_gravity.rigorous else constants.goal_gravity_noise
         if constants.goal_gravity.bound > noise:
             return Condition(
                 ConditionId.GRAVITY, False,
