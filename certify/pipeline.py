@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 from dataclasses import dataclass, field
 
@@ -17,6 +16,7 @@ import numpy as np
 from .bounds import Budget, Constants, estimate_constants, operating_set
 from .bounds.rigorous import BBSettings, rigorous_constants
 from .model import DesiredTrajectory, Manipulator, desired_trajectory, manipulator_for
+from .progress import Event, Progress
 from .spec.types import Spec
 from .synthesis import (
     AlphaPoint,
@@ -35,7 +35,6 @@ if TYPE_CHECKING:  # simulation imports Pinocchio: loaded only when a campaign r
 
 __all__ = ["Requirement", "Outcome", "run"]
 
-Progress = Callable[[str], None]
 
 
 @dataclass(frozen=True)
@@ -133,11 +132,11 @@ def run(
         if ctrl.alpha is not None:
             design = evaluate_design(constants, ctrl.alpha, Kp, Kv, spec.initial_error, limits, "given")
         else:
-            say("theorems: searching alpha for the given gains")
+            say(Event("theorems", "searching alpha for the given gains"))
             design, search = best_alpha_for_gains(constants, Kp, Kv, limits, ctrl.alpha_range, spec.initial_error)
         base_limits = limits_for_given(Kp, Kv, limits)
     else:
-        say("synthesis: SDPs over alpha")
+        say(Event("synthesis", "SDPs over alpha"))
         design, search = synthesize(
             constants, n, limits, ctrl.alpha_range, spec.initial_error, alpha=ctrl.alpha, progress=say
         )
@@ -145,7 +144,7 @@ def run(
     timings["synthesis"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    say("theorems: Theorem 1, Theorem 2, baseline of [6]")
+    say(Event("theorems", "Theorem 1, Theorem 2, baseline of [6]"))
     t1 = design.ultimate if design is not None else None
     t2 = theorem2(spec, traj, constants, design.ultimate, design.ok) if design is not None else None
     base = baseline(constants, n, base_limits, ctrl.alpha_range, spec.initial_error)

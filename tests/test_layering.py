@@ -13,7 +13,7 @@ import ast
 from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "certify"
-ORDER = ["errors", "workers", "spec", "model", "bounds", "theorems", "synthesis", "simulation", "report"]
+ORDER = ["errors", "progress", "workers", "spec", "model", "bounds", "theorems", "synthesis", "simulation", "report"]
 TOP = {"pipeline", "certificate", "cli", "regenerate", "output", "replay", "__init__", "__main__"}
 
 

@@ -12,7 +12,6 @@ changes no distance, and G depends on every joint angle).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +19,7 @@ import numpy as np
 from ..model.manipulator import Manipulator
 from ..model.parameters import ParameterBox
 from ..model.trajectory import DesiredTrajectory
+from ..progress import Event, Progress
 from ..spec.types import Spec
 from .constants import Bound, Constants
 from .operating_set import OperatingSet
@@ -30,7 +30,6 @@ __all__ = ["GOAL_GRAVITY_NOISE", "estimate_constants", "SearchSpace"]
 # a sampled G_u(q_goal) below this, relative to the static torques, is floating-point noise of a zero
 GOAL_GRAVITY_NOISE = 1e-12
 
-Progress = Callable[[str], None]
 
 
 @dataclass(frozen=True)
@@ -137,12 +136,12 @@ def estimate_constants(
     V_space = SearchSpace(arm, np.array(rest, dtype=int), inertial, True, jb)
     G_space = SearchSpace(arm, all_q, gravitational, False, jb)
 
-    say("constants: m1, m2, m3 (inertia)")
+    say(Event("constants", "m1, m2, m3 (inertia)"))
     m1 = _sup(M_space, lambda q, th, v: np.linalg.eigvalsh(arm.M(q, th))[:, 0], budget, rng, sign=-1.0)
     m2 = _sup(M_space, lambda q, th, v: np.linalg.eigvalsh(arm.M(q, th))[:, -1], budget, rng)
     m3 = _sup(M_space, lambda q, th, v: _spectral(arm.M(q, th) - arm.M(q, theta_k)), budget, rng)
 
-    say("constants: c_u, c'_u (Coriolis)")
+    say(Event("constants", "c_u, c'_u (Coriolis)"))
 
     def vm_u(q, th, v):
         return arm.Vm(q, v, th) - arm.Vm(q, v, theta_k)
@@ -158,7 +157,7 @@ def estimate_constants(
         cu = _sup(V_space, c_u, budget, rng)
         cup = _sup(V_space, c_u_prime, budget, rng)
 
-    say("constants: g_u, L_g (gravity)")
+    say(Event("constants", "g_u, L_g (gravity)"))
     measured = spec.controller.gravity_at_goal == "measured" and trajectory.goal is not None
     goal = trajectory.goal
 
@@ -200,7 +199,7 @@ def estimate_constants(
 
     feedforward: dict[str, tuple[Bound, ...]] = {}
     if spec.controller.limits.torque is not None:
-        say("constants: feedforward torque bounds")
+        say(Event("constants", "feedforward torque bounds"))
         known_q = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), False, jb)
         known_v = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), True, jb)
         known_g = SearchSpace(arm, all_q, np.array([], dtype=int), False, jb)

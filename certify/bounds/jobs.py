@@ -16,6 +16,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import InternalError
+from ..progress import Event, Progress
 from ..workers import can_fork, fork_pool
 from .branch_and_bound import BBResult, below_floor, maximize_bound
 from .constants import Bound
@@ -82,7 +83,7 @@ class Job:
     sampled: Bound
     sign: float
     settings: BBSettings
-    progress: Callable[[str], None] | None = None
+    progress: Progress | None = None
 
     def __call__(self, cap: float = np.inf) -> BBResult:
         """The search; ``cap`` is an upper bound already proven by other means (c'_u <= c_u), kept if
@@ -98,13 +99,13 @@ class Job:
         if cap <= s + st.tol * abs(s) + 1e-12:
             return BBResult(cap, 0, "tolerance", 0.0)
         if self.progress is not None:
-            self.progress(f"rigorous: {self.name}")
+            self.progress(Event("rigorous", self.name))
         report = None
         if self.progress is not None:
             def report(boxes: int, bound: float, seconds: float) -> None:
                 gap = (self.sign * bound / s0 - 1) * self.sign * 100 if s0 else 0.0
-                self.progress(f"rigorous: {self.name}: gap {gap:.3g} % after {boxes} boxes, {seconds:.0f} s "
-                              f"(target {st.tol * 100:.3g} %, budget {st.max_boxes} boxes)")
+                self.progress(Event("rigorous", f"boxes of {self.name}: gap {gap:.3g} % after {seconds:.0f} s "
+                                    f"(target {st.tol * 100:.3g} %)", boxes, st.max_boxes))
         with ForkedEvaluate(lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t), st.workers) as f:
             res = maximize_bound(
                 f, self.lo, self.hi, self.tags, self.sign * s0,
@@ -166,7 +167,7 @@ class Searches:
     note : what every search's method adds about its enclosures (`Enclosures.method_note`).
     """
 
-    def __init__(self, settings: BBSettings, progress: Callable[[str], None] | None, note: str = ""):
+    def __init__(self, settings: BBSettings, progress: Progress | None, note: str = ""):
         self.settings, self.progress, self.note = settings, progress, note
         self.stats: dict[str, BBResult] = {}
 

@@ -18,7 +18,6 @@ Every step is outward-rounded (`ival`); matrices are bounded by `certify.bounds.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
@@ -26,6 +25,7 @@ import numpy as np
 from ..model.enclosures import Enclosures
 from ..model.manipulator import Manipulator
 from ..model.trajectory import DesiredTrajectory
+from ..progress import Progress
 from ..spec.types import Spec
 from .branch_and_bound import BBResult
 from .constants import Bound, Constants
@@ -51,7 +51,6 @@ from .verified import vector_norm_upper
 
 __all__ = ["BBSettings", "rigorous_constants", "up"]
 
-Progress = Callable[[str], None]
 Boxes = dict[str, tuple[np.ndarray, ...]]
 
 

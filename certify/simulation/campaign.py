@@ -31,7 +31,6 @@ import enum
 import itertools
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -41,6 +40,7 @@ from scipy.integrate import BDF
 from ..model.controller import control_torque
 from ..model.manipulator import Manipulator
 from ..model.trajectory import DesiredTrajectory
+from ..progress import Event, Progress
 from ..spec.types import Spec
 from ..workers import can_fork, fork_pool
 from .plant import TruePlant
@@ -62,7 +62,6 @@ ABS_SLACK = 1e-5
 WORK_BASE = 20_000
 WORK_PER_SECOND = 10_000
 SEARCH_ROUNDS = 4  # adversarial search rounds (each waits for the previous one: its parents)
-Progress = Callable[[str], None]
 
 
 @dataclass(frozen=True)
@@ -436,12 +435,12 @@ def _map(runs: list[RunSpec], ctx: dict, workers: int, say: Progress, what: str 
                 for k, r in enumerate(pool.imap(_worker, range(len(runs)))):
                     out.append(r)
                     if (k + 1) % 8 == 0 or k + 1 == len(runs):
-                        say(f"simulation: {k + 1}/{len(runs)} {what}")
+                        say(Event("simulation", what, k + 1, len(runs)))
         else:
             for k in range(len(runs)):
                 out.append(_worker(k))
                 if (k + 1) % 8 == 0 or k + 1 == len(runs):
-                    say(f"simulation: {k + 1}/{len(runs)} {what}")
+                    say(Event("simulation", what, k + 1, len(runs)))
     finally:
         _CTX = {}
     return out

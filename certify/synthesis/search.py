@@ -19,6 +19,7 @@ import numpy as np
 
 from ..bounds.constants import Constants
 from ..errors import SolverFailure
+from ..progress import Event, Progress
 from ..spec.types import Limits
 from ..theorems import GainSpectrum, Lemma, Theorem1, TorqueCheck, lemma, theorem1, torque_bound, torque_check
 from .recheck import Recheck, clean_gains, recheck
@@ -26,7 +27,6 @@ from .sdp import GainProblem, Solved
 
 __all__ = ["Design", "AlphaPoint", "evaluate_design", "synthesize", "best_alpha_for_gains"]
 
-Progress = Callable[[str], None]
 
 
 @dataclass(frozen=True)
@@ -249,7 +249,7 @@ def synthesize(
     for i, a in enumerate(grid_alphas):
         score(float(a))
         if i % 8 == 0:
-            say(f"synthesis: alpha {i + 1}/{len(grid_alphas)}")
+            say(Event("synthesis", "values of alpha", i + 1, len(grid_alphas)))
     if len(grid_alphas) > 1:
         k = int(np.argmax([score(float(a)) for a in grid_alphas]))
         if score(float(grid_alphas[k])) > -math.inf:
