@@ -27,6 +27,7 @@ from pathlib import Path
 from . import __version__
 from .errors import CertifyError, SpecError, UsageError
 
+from .progress import Event
 __all__ = ["main"]
 
 EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_SPEC, EXIT_INTERNAL = 0, 1, 2, 3
@@ -136,19 +137,17 @@ def _default_boxes(links: int = 1) -> int:
 
 
 def _progress(stream):
-    """Progress lines; on a terminal, repeated "stage: k/N" lines of one stage redraw in place as a bar."""
+    """Progress lines from the stages' `Event`s; on a terminal, counted events of one piece of work redraw in
+    place as a bar."""
     tty = stream.isatty()
     state = {"open": False}
 
-    def say(msg: str) -> None:
-        import re
-
-        m = re.fullmatch(r"(.*?): (\d+)/(\d+) (.*)", msg) if tty else None
-        if m:
-            k, total = int(m.group(2)), int(m.group(3))
+    def say(event: Event) -> None:
+        if tty and event.total is not None:
+            k, total = event.done or 0, event.total
             width = 30
-            bar = "#" * (width * k // max(total, 1))
-            stream.write("\r" + _safe(f"[certify] {m.group(1)}: [{bar:<{width}}] {k}/{total} {m.group(4)}"))
+            bar = "#" * (width * min(k, total) // max(total, 1))
+            stream.write("\r" + _safe(f"[certify] {event.stage}: [{bar:<{width}}] {k}/{total} {event.text}"))
             state["open"] = k < total
             if not state["open"]:
                 stream.write("\n")
@@ -156,7 +155,7 @@ def _progress(stream):
             if state["open"]:
                 stream.write("\n")
                 state["open"] = False
-            stream.write(_safe(f"[certify] {msg}") + "\n")
+            stream.write(_safe(f"[certify] {event}") + "\n")
         stream.flush()
 
     return say
@@ -276,7 +275,7 @@ def _prove(argv: list[str], args, spec, staging, say, t0: float) -> int:
     from .pipeline import run
     from .report import html_data, render_html, render_markdown, render_summary
 
-    say(f"spec {args.spec}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'")
+    say(Event("", f"spec {args.spec}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'"))
     if args.budget is None:
         settings = BBSettings.default_for(spec.robot.n, tol=args.tol)
     else:
@@ -300,13 +299,13 @@ def _prove(argv: list[str], args, spec, staging, say, t0: float) -> int:
         written = staging.commit()
         if "counterexample.json" in staging.written:
             _err(f"certify: counterexample saved; replay it with: certify replay {staging.target / 'counterexample.json'}")
-        say(f"wrote {', '.join(str(w) for w in written)}")
+        say(Event("", "wrote " + ", ".join(str(w) for w in written)))
     if args.summary:
         _print_lines(render_summary(cert))
     else:
         for line in _summary(cert):
             _print(line)
-    say(f"done in {time.perf_counter() - t0:.1f} s")
+    say(Event("", f"done in {time.perf_counter() - t0:.1f} s"))
     return outcome.exit_code
 
 
