@@ -11,8 +11,10 @@ import argparse
 import time
 from pathlib import Path
 
+import numpy as np
+
 from certify.pipeline import run
-from certify.simulation.campaign import Bounds, _plan, run_campaign, simulate
+from certify.simulation.campaign import Bounds, ClosedLoop, _plan, run_campaign, simulate
 from certify.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,14 +35,11 @@ def main() -> None:
         t = time.perf_counter()
         c = run_campaign(spec, out.arm, out.trajectory, b)
         sim = time.perf_counter() - t
-        plan = _plan(spec, out.arm, __import__("numpy").random.default_rng(0))[: args.baseline_runs]
-        fr = spec.robot.friction
-        import numpy as np
-
+        plan = _plan(spec, out.arm, np.random.default_rng(0))[: args.baseline_runs]
         t = time.perf_counter()
+        loop = ClosedLoop.of(spec, out.arm, out.trajectory, b)
         for r in plan:
-            simulate(r, out.arm, out.trajectory, b, spec.simulation.duration, np.array(fr.coulomb, float),
-                     float(fr.disturbance), spec.controller.gravity_at_goal == "measured")
+            simulate(loop, r)
         one = len(plan) / (time.perf_counter() - t)
         rate = len(c.runs) / sim
         worst = c.worst_E_inside

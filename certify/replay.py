@@ -470,13 +470,11 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
     if not traj.explicit:
         c.fail("spec", f"{cx.spec} gives its trajectory by bounds only: there is no q_d(t) to simulate")
 
-    from .simulation.campaign import Bounds, RunSpec, simulate
+    from .simulation.campaign import Bounds, ClosedLoop, RunSpec, simulate
 
-    bounds = Bounds(cx.alpha, np.array(cx.Kp), np.array(cx.Kv), cx.lambda_L, cx.lambda_U, cx.r1,
-                    cx.ultimate_bound_E, cx.rest_time, cx.torque)
-    fr = spec.robot.friction
-    duration = spec.simulation.duration
+    bounds = Bounds(alpha=cx.alpha, Kp=np.array(cx.Kp), Kv=np.array(cx.Kv), lambda_L=cx.lambda_L,
+                    lambda_U=cx.lambda_U, r1=cx.r1, ultimate_E=cx.ultimate_bound_E, rest_time=cx.rest_time,
+                    torque=cx.torque)
+    loop = ClosedLoop.of(spec, arm, traj, bounds)
     saved = RunSpec(cx.run, np.array(cx.theta), np.array(cx.y0), cx.adversarial_friction)
-    run = simulate(saved, arm, traj, bounds, duration, np.array(fr.coulomb, float), float(fr.disturbance),
-                   spec.controller.gravity_at_goal == "measured")
-    return ReplayResult(cx, run, duration, changed)
+    return ReplayResult(cx, simulate(loop, saved), loop.duration, changed)

@@ -15,8 +15,9 @@ import ctypes
 import multiprocessing as mp
 import os
 import signal
+from collections.abc import Callable, Iterable, Iterator
 
-__all__ = ["can_fork", "fork_pool"]
+__all__ = ["Forked", "can_fork", "fork_pool"]
 
 _PR_SET_PDEATHSIG = 1
 
@@ -43,3 +44,50 @@ def fork_pool(workers: int):
     """A ``multiprocessing.Pool`` of ``workers`` forked processes that leave signals to the parent and die
     with it."""
     return mp.get_context("fork").Pool(workers, initializer=_worker_init, initargs=(os.getpid(),))
+
+
+_TASKS: dict[int, Callable] = {}  # what forked workers run: closures cannot be pickled, but fork inherits them
+
+
+def _run_task(key: int, args: tuple):
+    return _TASKS[key](*args)
+
+
+class Forked:
+    """``fn`` (any callable, closures included) run over argument tuples in forked worker processes, as a
+    context manager; the pool starts on the first call, so work that stays small never forks.
+
+    The one place the forked-worker context lives: ``fn`` is registered before the fork (the workers inherit
+    it) and forgotten when the pool ends.
+    """
+
+    def __init__(self, fn: Callable, workers: int):
+        self.fn, self.workers, self.pool, self.key = fn, workers, None, id(self)
+
+    def __enter__(self) -> Forked:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.pool is not None:
+            self.pool.terminate()
+            self.pool.join()
+            self.pool = None
+        _TASKS.pop(self.key, None)
+
+    def _pool(self):
+        if self.pool is None:
+            _TASKS[self.key] = self.fn
+            self.pool = fork_pool(self.workers)
+        return self.pool
+
+    def map(self, args: Iterable[tuple]) -> list:
+        """``[fn(*a) for a in args]``, in order, over the workers."""
+        return self._pool().starmap(_run_task, [(self.key, tuple(a)) for a in args])
+
+    def imap(self, args: Iterable[tuple]) -> Iterator:
+        """The same lazily, in order: results arrive as the workers finish them (for progress)."""
+        return self._pool().imap(_call_packed, [(self.key, tuple(a)) for a in args])
+
+
+def _call_packed(packed: tuple[int, tuple]):
+    return _run_task(*packed)

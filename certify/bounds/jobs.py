@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import InternalError
 from ..progress import Event, Progress
-from ..workers import can_fork, fork_pool
+from ..workers import Forked, can_fork
 from .branch_and_bound import BBResult, below_floor, maximize_bound
 from .constants import Bound
 
@@ -115,13 +115,6 @@ class Job:
         return res if cap >= res.bound else replace(res, bound=cap)
 
 
-_EVALUATE: list[Callable] = []  # read by forked workers (closures cannot be pickled, but fork inherits them)
-
-
-def _evaluate_chunk(lo: np.ndarray, hi: np.ndarray, tags: np.ndarray) -> np.ndarray:
-    return np.asarray(_EVALUATE[-1](lo, hi, tags), float)
-
-
 class ForkedEvaluate:
     """``evaluate`` over row chunks in forked worker processes (Linux), so that one branch-and-bound search
     uses every core with the work split evenly; in-process for small batches, one worker, or no fork."""
@@ -129,27 +122,25 @@ class ForkedEvaluate:
     MIN_ROWS = 64  # below this per worker, the round trip costs more than it saves
 
     def __init__(self, evaluate: Callable, workers: int):
-        self.evaluate, self.workers, self.pool = evaluate, workers, None
+        self.evaluate, self.workers = evaluate, workers
+        self.forked = Forked(lambda lo, hi, tags: np.asarray(evaluate(lo, hi, tags), float), workers)
+
+    @property
+    def pool(self):
+        """The worker pool, once a batch was large enough to start it (None before)."""
+        return self.forked.pool
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc) -> None:
-        if self.pool is not None:
-            self.pool.terminate()
-            self.pool.join()
-            _EVALUATE.pop()
-            self.pool = None
+        self.forked.__exit__(*exc)
 
     def __call__(self, lo: np.ndarray, hi: np.ndarray, tags: np.ndarray) -> np.ndarray:
         if self.workers <= 1 or len(lo) < 2 * self.MIN_ROWS or not can_fork():
             return self.evaluate(lo, hi, tags)
-        if self.pool is None:  # started on the first large batch: most searches never need one
-            _EVALUATE.append(self.evaluate)
-            self.pool = fork_pool(self.workers)
         parts = np.array_split(np.arange(len(lo)), self.workers)
-        out = self.pool.starmap(_evaluate_chunk, [(lo[i], hi[i], tags[i]) for i in parts])
-        return np.concatenate(out)
+        return np.concatenate(self.forked.map((lo[i], hi[i], tags[i]) for i in parts))
 
 
 def at_a_point(name: str, value: float, sampled: Bound, how: str, floor: bool) -> Bound:

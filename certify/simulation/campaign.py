@@ -42,10 +42,11 @@ from ..model.manipulator import Manipulator
 from ..model.trajectory import DesiredTrajectory
 from ..progress import Event, Progress
 from ..spec.types import Spec
-from ..workers import can_fork, fork_pool
+from ..workers import Forked, can_fork
 from .plant import TruePlant
 
-__all__ = ["SLACK", "Campaign", "RunResult", "RunSpec", "RunStatus", "run_campaign", "simulate", "work_cap"]
+__all__ = ["SLACK", "Campaign", "ClosedLoop", "RunResult", "RunSpec", "RunStatus", "run_campaign", "simulate",
+           "work_cap"]
 
 SLACK = 1e-3  # relative: integration error (rtol 1e-6) is far below it; a real violation is not
 # absolute, per unit of the state's size: BDF holds each step's error below atol + rtol |x| (1e-9 + 1e-6 |x|),
@@ -95,6 +96,28 @@ class Bounds:
         t1, lem = theorem1, theorem1.lemma
         return cls(design.alpha, design.Kp, design.Kv, lem.lambda_L, lem.lambda_U, t1.r1, t1.ultimate_E,
                    rest_time, design.certified_torque)
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    """What every run of a campaign shares: the controller's model (the known part), the desired trajectory,
+    the promises the runs are held to, how long each runs (s), the bounds of the Coulomb friction (N m, per
+    joint) and of the disturbance (N m) the adversary may use, and whether the controller adds the measured
+    static torque at the goal (MATH.md section 4)."""
+
+    arm: Manipulator
+    trajectory: DesiredTrajectory
+    bounds: Bounds
+    duration: float
+    coulomb: np.ndarray
+    disturbance: float
+    gravity_measured: bool = False
+
+    @classmethod
+    def of(cls, spec: Spec, arm: Manipulator, trajectory: DesiredTrajectory, bounds: Bounds) -> ClosedLoop:
+        fr = spec.robot.friction
+        return cls(arm, trajectory, bounds, float(spec.simulation.duration), np.array(fr.coulomb, float),
+                   float(fr.disturbance), spec.controller.gravity_at_goal == "measured")
 
 
 def work_cap(duration: float) -> int:
@@ -213,28 +236,19 @@ class Campaign:
 # ---- one run ----------------------------------------------------------------------------------------------------
 
 
-def simulate(
-    run: RunSpec,
-    arm: Manipulator,
-    traj: DesiredTrajectory,
-    bounds: Bounds,
-    duration: float,
-    coulomb: np.ndarray,
-    disturbance: float,
-    gravity_measured: bool,
-    samples: int = 1500,
-    cap: int | None = None,
-) -> RunResult:
+def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | None = None) -> RunResult:
     """Integrate plant (1) under controller (14) from y(0); controller = tool's model, plant = Pinocchio.
 
     At most ``cap`` right-hand-side evaluations (default `work_cap(duration)`): a run that needs more stops
     there with status `RunStatus.WORK_CAP`, checked over what it simulated.
     """
+    arm, traj, bounds, duration = loop.arm, loop.trajectory, loop.bounds, loop.duration
+    coulomb, disturbance = loop.coulomb, loop.disturbance
     n = arm.n
     plant = TruePlant(arm, run.theta)
     a, Kp, Kv = bounds.alpha, bounds.Kp, bounds.Kv
     offset = 0.0
-    if gravity_measured and traj.goal is not None:  # the static torque at the goal is measured: G(goal) - G_k(goal)
+    if loop.gravity_measured and traj.goal is not None:  # the static torque at the goal is measured: G(goal) - G_k(goal)
         offset = plant.gravity(traj.goal) - arm.G(traj.goal, arm.theta_k)
     eps = 1e-2  # smoothing of sign(S): adversarial where |S| > 0.02, and not needlessly stiff
 
@@ -417,32 +431,17 @@ def _plan(spec: Spec, arm: Manipulator, rng: np.random.Generator) -> list[RunSpe
     return runs
 
 
-_CTX: dict = {}
-
-
-def _worker(i: int) -> RunResult:
-    c = _CTX
-    return simulate(c["runs"][i], c["arm"], c["traj"], c["bounds"], c["duration"], c["coulomb"], c["dist"], c["measured"])
-
-
-def _map(runs: list[RunSpec], ctx: dict, workers: int, say: Progress, what: str = "runs") -> list[RunResult]:
-    global _CTX
-    _CTX = {**ctx, "runs": runs}
+def _map(loop: ClosedLoop, runs: list[RunSpec], workers: int, say: Progress, what: str = "runs") -> list[RunResult]:
+    """Every run simulated, in order, over ``workers`` forked processes, with progress every 8 runs."""
     out: list[RunResult] = []
-    try:
-        if workers > 1 and can_fork() and len(runs) > 1:
-            with fork_pool(workers) as pool:
-                for k, r in enumerate(pool.imap(_worker, range(len(runs)))):
-                    out.append(r)
-                    if (k + 1) % 8 == 0 or k + 1 == len(runs):
-                        say(Event("simulation", what, k + 1, len(runs)))
-        else:
-            for k in range(len(runs)):
-                out.append(_worker(k))
-                if (k + 1) % 8 == 0 or k + 1 == len(runs):
-                    say(Event("simulation", what, k + 1, len(runs)))
-    finally:
-        _CTX = {}
+    with Forked(lambda i: simulate(loop, runs[i]), workers) as forked:
+        forking = workers > 1 and can_fork() and len(runs) > 1
+        results = forked.imap((i,) for i in range(len(runs))) if forking else (
+            simulate(loop, r) for r in runs)
+        for k, r in enumerate(results):
+            out.append(r)
+            if (k + 1) % 8 == 0 or k + 1 == len(runs):
+                say(Event("simulation", what, k + 1, len(runs)))
     return out
 
 
@@ -461,13 +460,8 @@ def run_campaign(
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     rng = np.random.default_rng(spec.simulation.seed)
-    fr = spec.robot.friction
-    ctx = {
-        "arm": arm, "traj": traj, "bounds": bounds, "duration": spec.simulation.duration,
-        "coulomb": np.array(fr.coulomb, float), "dist": float(fr.disturbance),
-        "measured": spec.controller.gravity_at_goal == "measured",
-    }
-    results = _map(_plan(spec, arm, rng), ctx, workers, say, "planned runs")
+    loop = ClosedLoop.of(spec, arm, traj, bounds)
+    results = _map(loop, _plan(spec, arm, rng), workers, say, "planned runs")
     box = arm.box
     unc = box.uncertain
     span = box.hi[unc] - box.lo[unc]
@@ -501,7 +495,7 @@ def run_campaign(
             for _ in range(per):
                 trials.append(mutate(r, sigma[k], f"search {len(results) + len(trials) + 1} ({k}, from {r.spec.label.split(' (')[0]})"))
                 owner.append(k)
-        new = _map(trials, ctx, workers, say, f"adversarial runs (round {rnd + 1} of {rounds})")
+        new = _map(loop, trials, workers, say, f"adversarial runs (round {rnd + 1} of {rounds})")
         for k, f in objectives.items():
             mine = [f(x) for x, o in zip(new, owner) if o == k]
             better = bool(mine) and max(mine) > f(parents[k])

@@ -8,7 +8,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from certify.simulation.campaign import Bounds, RunSpec, RunStatus, run_campaign, simulate, work_cap
+from certify.simulation.campaign import (
+    Bounds,
+    ClosedLoop,
+    RunSpec,
+    RunStatus,
+    run_campaign,
+    simulate,
+    work_cap,
+)
 from tests.conftest import fast_outcome
 
 
@@ -43,15 +51,15 @@ def test_a_too_small_ultimate_bound_is_caught():
     true = _bounds(out)
     run = RunSpec("from rest", out.arm.box.hi.copy(), np.zeros(4))
     fr = out.spec.robot.friction
-    ok = simulate(run, out.arm, out.trajectory, true, 3.0, np.array(fr.coulomb), fr.disturbance, False)
+    ok = simulate(ClosedLoop(out.arm, out.trajectory, true, 3.0, np.array(fr.coulomb), fr.disturbance), run)
     assert not ok.violations
     worst_E = float(np.sqrt((ok.E**2).sum(1)).max())
     loose = dataclasses.replace(true, ultimate_E=0.5 * worst_E)
-    bad = simulate(run, out.arm, out.trajectory, loose, 3.0, np.array(fr.coulomb), fr.disturbance, False)
+    bad = simulate(ClosedLoop(out.arm, out.trajectory, loose, 3.0, np.array(fr.coulomb), fr.disturbance), run)
     assert any("ultimate bound" in v for v in bad.violations)
     # and a level below what the run reaches (a too-optimistic lambda_U r1^2 with V*(0) = 0)
     low = dataclasses.replace(true, r1=true.r1 * 1e-3)
-    bad2 = simulate(run, out.arm, out.trajectory, low, 3.0, np.array(fr.coulomb), fr.disturbance, False)
+    bad2 = simulate(ClosedLoop(out.arm, out.trajectory, low, 3.0, np.array(fr.coulomb), fr.disturbance), run)
     assert any("invariant level" in v for v in bad2.violations)
 
 
@@ -63,12 +71,12 @@ def test_runs_are_held_to_the_certified_torque_bounds():
     assert d.torque is not None and d.torque.within and d.ok
     true = _bounds(out, torque=d.torque.bound)
     run = RunSpec("on the sphere", out.arm.box.lo.copy(), np.array([0.05, 0.0, 0.0, 0.0]))
-    ok = simulate(run, out.arm, out.trajectory, true, 3.0, np.zeros(2), 0.0, False)
+    ok = simulate(ClosedLoop(out.arm, out.trajectory, true, 3.0, np.zeros(2), 0.0), run)
     assert not ok.violations
     seen = np.abs(ok.torque).max(axis=0)
     assert np.all(seen <= np.array(d.torque.bound))
     low = dataclasses.replace(true, torque=(float(seen[0]) * 0.5, float(d.torque.bound[1])))
-    bad = simulate(run, out.arm, out.trajectory, low, 3.0, np.zeros(2), 0.0, False)
+    bad = simulate(ClosedLoop(out.arm, out.trajectory, low, 3.0, np.zeros(2), 0.0), run)
     assert any(v.startswith("|T1|") and "certified bound" in v for v in bad.violations)
     assert not any(v.startswith("|T2|") for v in bad.violations)
 
@@ -110,8 +118,8 @@ def _from_rest(out, theta=None):
 
 def _sim(out, bounds, run, duration=3.0, **kw):
     fr = out.spec.robot.friction
-    return simulate(run, out.arm, out.trajectory, bounds, duration, np.array(fr.coulomb, float), float(fr.disturbance),
-                    False, **kw)
+    loop = ClosedLoop(out.arm, out.trajectory, bounds, duration, np.array(fr.coulomb, float), float(fr.disturbance))
+    return simulate(loop, run, **kw)
 
 
 def test_the_bounded_integration_is_solve_ivp_step_for_step():

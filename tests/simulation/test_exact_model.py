@@ -10,7 +10,7 @@ import numpy as np
 
 from certify.model import desired_trajectory, manipulator_for
 from certify.pipeline import run
-from certify.simulation.campaign import ABS_SLACK, Bounds, RunSpec, simulate
+from certify.simulation.campaign import ABS_SLACK, Bounds, ClosedLoop, RunSpec, simulate
 from certify.spec import parse_spec
 
 EXACT = """
@@ -43,9 +43,9 @@ def test_a_bound_far_below_what_the_run_does_is_still_caught():
     theta = arm.box.hi.copy()  # the heaviest forearm: a real tracking error the known part cannot cancel
     Kp, Kv = np.diag([200.0, 200.0]), np.diag([50.0, 50.0])
     honest = Bounds(2.0, Kp, Kv, 0.01, 100.0, 1.0, 1.0, None)
-    r = simulate(RunSpec("heavy", theta, np.zeros(4)), arm, traj, honest, 1.0, np.zeros(2), 0.0, False)
+    r = simulate(ClosedLoop(arm, traj, honest, 1.0, np.zeros(2), 0.0), RunSpec("heavy", theta, np.zeros(4)))
     seen = float(r.E_norm.max())
     assert seen > 100 * ABS_SLACK and not r.violations
     liar = dataclasses.replace(honest, ultimate_E=seen / 2)
-    r = simulate(RunSpec("heavy", theta, np.zeros(4)), arm, traj, liar, 1.0, np.zeros(2), 0.0, False)
+    r = simulate(ClosedLoop(arm, traj, liar, 1.0, np.zeros(2), 0.0), RunSpec("heavy", theta, np.zeros(4)))
     assert any("ultimate bound" in v for v in r.violations)
