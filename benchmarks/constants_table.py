@@ -49,12 +49,15 @@ def constants_table(budget: int, only: str | None = None) -> None:
         rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=budget))
         t_r = time.perf_counter() - t
         rows = list(rig.named().items())
-        rows += [(f"{k} {i + 1}", b) for k, bs in rig.feedforward.items() if k != "Fd_k" for i, b in enumerate(bs)]
+        rows += [
+            (f"{k} {i + 1}", b) for k, bs in rig.feedforward.items() if k != "Fd_k" for i, b in enumerate(bs)
+        ]
         for name, b in rows:
             gap = (1 - b.bound / b.sampled if name == "m1" else b.bound / b.sampled - 1) if b.sampled else 0.0
             st = stats.get(name.replace("_row", " row"))
             print(f"{spec.name:18s} {name:10s} {b.sampled:12.6g} {b.bound:12.6g} {100 * gap:8.3f} "
-                  f"{st.boxes if st else '-':>8} {st.stopped if st else '-':>10} {st.seconds if st else 0.0:7.2f}")
+                  f"{st.boxes if st else '-':>8} {st.stopped if st else '-':>10} "
+                  f"{st.seconds if st else 0.0:7.2f}")
         print(f"{spec.name:18s} sampling {t_s:.1f} s, rigorous {t_r:.1f} s")
 
 
@@ -97,7 +100,9 @@ def parallel(problem: str, budget: int) -> None:
     times = {}
     for w in (1, 2):
         t = time.perf_counter()
-        rig, _ = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=budget, workers=w))
+        rig, _ = rigorous_constants(
+            spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=budget, workers=w)
+        )
         times[w] = time.perf_counter() - t
     print(f"\nrigorous constants of {problem}: 1 process {times[1]:.1f} s, 2 processes {times[2]:.1f} s, "
           f"ratio {times[1] / times[2]:.2f} x (c_u gap {100 * (rig.c_u.bound / rig.c_u.sampled - 1):.3f} %)")

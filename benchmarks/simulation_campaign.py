@@ -24,8 +24,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--baseline-runs", type=int, default=6, help="runs timed one at a time, in this process")
     args = ap.parse_args()
-    print(f"{'problem':18s} {'runs':>5s} {'sim s':>7s} {'runs/s':>7s} {'1-at-a-time runs/s':>19s} {'ratio':>6s} "
-          f"{'confirmed':>9s} {'ult. ||E||':>10s} {'worst ||E||':>11s} {'conservatism':>12s}")
+    print(f"{'problem':18s} {'runs':>5s} {'sim s':>7s} {'runs/s':>7s} {'1-at-a-time runs/s':>19s} "
+          f"{'ratio':>6s} {'confirmed':>9s} {'ult. ||E||':>10s} {'worst ||E||':>11s} {'conservatism':>12s}")
     for path in sorted((ROOT / "problems").glob("*.yaml")):
         spec = load_spec(path)
         out = run(spec, fast=True, simulate=False)  # the design; its numbers come from sampled constants

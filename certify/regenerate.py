@@ -29,7 +29,11 @@ def scrub(text: str) -> str:
         if isinstance(data.get("simulation"), dict):
             data["simulation"].pop("seconds", None)
         text = json.dumps(data, indent=2, sort_keys=True)
-    text = re.sub(r"(certify|numpy|scipy|cvxpy|clarabel|crival|crlin|PyYAML|python|rerun)[ -][0-9][0-9.a-z+]*", r"\1 <v>", text)
+    text = re.sub(
+        r"(certify|numpy|scipy|cvxpy|clarabel|crival|crlin|PyYAML|python|rerun)[ -][0-9][0-9.a-z+]*",
+        r"\1 <v>",
+        text,
+    )
     text = text.replace(str(ROOT), "<root>")
     text = re.sub(r"command: (`|<code>)[^`<]*(`|</code>)", r"command: \1<cmd>\2", text)  # how it was invoked
     text = re.sub(r"\d+\.\d+ s\b", "<t> s", text)  # branch-and-bound seconds in method strings

@@ -46,7 +46,8 @@ def fork_pool(workers: int):
     return mp.get_context("fork").Pool(workers, initializer=_worker_init, initargs=(os.getpid(),))
 
 
-_TASKS: dict[int, Callable] = {}  # what forked workers run: closures cannot be pickled, but fork inherits them
+# what forked workers run: closures cannot be pickled, but fork inherits them
+_TASKS: dict[int, Callable] = {}
 
 
 def _run_task(key: int, args: tuple):

@@ -118,7 +118,11 @@ def test_exit_0_when_certified_and_requirements_met(tmp_path):
     """Rigorous constants, verified theorem arithmetic, confirmed by simulation: Slotine-Li is certified.
     (A shorter campaign than the shipped spec's, to keep the suite quick.)"""
     spec = tmp_path / "slotine.yaml"
-    spec.write_text(GATED.read_text().replace("  runs: 32", "  runs: 6").replace("  duration: 10.0\n  runs", "  duration: 4.0\n  runs"))
+    spec.write_text(
+        GATED.read_text()
+        .replace("  runs: 32", "  runs: 6")
+        .replace("  duration: 10.0\n  runs", "  duration: 4.0\n  runs")
+    )
     r = _certify("check", str(spec), "--quiet", "--out", str(tmp_path / "out"), cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
@@ -154,7 +158,11 @@ def test_a_broken_certificate_is_loud_and_saves_a_replayable_counterexample(monk
 
     monkeypatch.setattr(campaign, "SLACK", -0.999999)
     spec = tmp_path / "slotine.yaml"
-    spec.write_text(SLOTINE.read_text().replace("  runs: 64", "  runs: 2").replace("  duration: 10.0\n  runs", "  duration: 2.0\n  runs"))
+    spec.write_text(
+        SLOTINE.read_text()
+        .replace("  runs: 64", "  runs: 2")
+        .replace("  duration: 10.0\n  runs", "  duration: 2.0\n  runs")
+    )
     code = cli.main([str(spec), "--quiet", "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
     cert = json.loads((tmp_path / "out" / "certificate.json").read_text())

@@ -58,7 +58,9 @@ def test_the_certificate_does_not_depend_on_machine_load(tmp_path):
             h.kill()
             h.wait()
     # the budget bound at least one search, so a time budget would have shown here
-    assert any("budget" in c["method"] for c in idle["constants"].values() if isinstance(c, dict) and "method" in c)
+    assert any(
+        "budget" in c["method"] for c in idle["constants"].values() if isinstance(c, dict) and "method" in c
+    )
     for cert in (idle, busy):
         cert["command"] = cert["command"].replace("busy", "idle")
     assert json.dumps(idle, indent=2) == json.dumps(busy, indent=2)

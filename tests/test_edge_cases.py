@@ -21,11 +21,14 @@ simulation: {duration: 2.0, runs: 4}
 
 
 def test_one_link_arm_with_bounds_trajectory_is_certified_rigorously():
-    spec = parse_spec(PENDULUM.replace("TRAJ", "{kind: bounds, velocity: 1.0, acceleration: 2.0, position: [[-1.0, 1.0]]}"))
+    spec = parse_spec(
+        PENDULUM.replace("TRAJ", "{kind: bounds, velocity: 1.0, acceleration: 2.0, position: [[-1.0, 1.0]]}")
+    )
     out = run(spec)
     assert out.verdict == "certified", out.reason
     assert out.constants.rigorous
-    assert out.constants.c_u.bound <= 1e-100 and out.constants.c_u_prime.bound <= 1e-100  # one joint: no Coriolis
+    # one joint: no Coriolis
+    assert out.constants.c_u.bound <= 1e-100 and out.constants.c_u_prime.bound <= 1e-100
     assert out.campaign is None and "bounds" in out.simulation_note
 
 

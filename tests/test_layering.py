@@ -13,7 +13,10 @@ import ast
 from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "certify"
-ORDER = ["errors", "progress", "workers", "spec", "model", "bounds", "theorems", "synthesis", "simulation", "report"]
+ORDER = [
+    "errors", "progress", "workers", "spec", "model", "bounds", "theorems", "synthesis", "simulation",
+    "report",
+]
 TOP = {"pipeline", "certificate", "cli", "regenerate", "output", "replay", "__init__", "__main__"}
 
 

@@ -39,7 +39,8 @@ def test_given_gains_and_alpha_are_used_as_given():
 
 def test_given_gains_without_alpha_search_alpha():
     text = (ROOT / "problems" / "planar2-payload.yaml").read_text().replace(
-        "  alpha_range: [0.1, 50.0]", "  alpha_range: [0.1, 5.0]\n  Kp: [[300, 0], [0, 300]]\n  Kv: [[60, 0], [0, 60]]"
+        "  alpha_range: [0.1, 50.0]",
+        "  alpha_range: [0.1, 5.0]\n  Kp: [[300, 0], [0, 300]]\n  Kv: [[60, 0], [0, 60]]",
     )
     out = run(parse_spec(text, "given.yaml"), fast=True)
     assert out.design.source == "given" and 0.1 <= out.design.alpha <= 5.0

@@ -82,7 +82,7 @@ def _edit(cx: dict, path: str, value) -> dict:
 DELETE = object()
 
 
-# ---- the file itself ----------------------------------------------------------------------------------------------
+# ---- the file itself ---------------------------------------------------------------------------------------
 
 FILES = {
     "not JSON": (b"{this is not json", "not valid JSON"),
@@ -118,7 +118,7 @@ def test_a_missing_file_or_a_directory_or_a_fifo_is_refused(tmp_path):
     assert r.returncode == 2 and "not a regular file" in r.stderr
 
 
-# ---- the schema: key paths ----------------------------------------------------------------------------------------
+# ---- the schema: key paths ---------------------------------------------------------------------------------
 
 # (key path, new value or DELETE, text the message must hold: the key path, and what was wrong)
 EDITS = [
@@ -189,14 +189,15 @@ def test_a_duplicate_key_is_refused(tmp_path, saved):
     assert r.returncode == 2 and "'run' appears twice" in r.stderr
 
 
-# ---- against the spec ---------------------------------------------------------------------------------------------
+# ---- against the spec --------------------------------------------------------------------------------------
 
 
 def test_theta_outside_the_box_and_a_foreign_layout_are_refused(tmp_path, saved):
     _, _, cx, _ = saved
     i = 10  # robot.payload.mass, in [0, 1]
     r = _replay(str(_write(tmp_path, _edit(cx, f"theta[{i}]", 2.5))))
-    assert r.returncode == 2 and f"theta[{i}]: lies outside the spec's interval for robot.payload.mass" in r.stderr
+    assert (r.returncode == 2
+            and f"theta[{i}]: lies outside the spec's interval for robot.payload.mass" in r.stderr)
     r = _replay(str(_write(tmp_path, _edit(cx, "theta[0]", 0.5 * (1 + 1e-3)))))  # an exact length, moved
     assert r.returncode == 2 and "theta[0]: lies outside" in r.stderr
     r = _replay(str(_write(tmp_path, _edit(cx, "theta_names[2]", "robot.links[9].mass"))))
@@ -246,9 +247,12 @@ def test_a_file_that_is_not_a_spec_is_never_echoed(tmp_path, saved, content):
     other.write_bytes(content.encode())
     import hashlib
 
-    right = _edit(_edit(cx, "spec", str(other)), "spec_sha256", hashlib.sha256(other.read_bytes()).hexdigest())
+    right = _edit(
+        _edit(cx, "spec", str(other)), "spec_sha256", hashlib.sha256(other.read_bytes()).hexdigest()
+    )
     r = _replay(str(_write(tmp_path, right)))
-    assert r.returncode == 2 and f"{other} is not a valid certify spec; run `certify check {other}`" in r.stderr, r.stderr
+    assert (r.returncode == 2
+            and f"{other} is not a valid certify spec; run `certify check {other}`" in r.stderr), r.stderr
     wrong = _edit(cx, "spec", str(other))
     r2 = _replay(str(_write(tmp_path, wrong, "cx2.json")))
     assert r2.returncode == 2 and "spec_sha256: the spec" in r2.stderr and "changed since" in r2.stderr
@@ -266,16 +270,20 @@ def test_a_changed_spec_is_refused_unless_allowed(tmp_path, saved):
     r = _replay(str(p))
     assert r.returncode == 2 and "spec_sha256: the spec" in r.stderr and "--allow-changed-spec" in r.stderr
     r = _replay(str(p), "--allow-changed-spec", timeout=180)
-    assert r.returncode == 1 and "ultimate bound" in r.stdout and "changed since" in r.stderr, r.stdout + r.stderr
+    assert r.returncode == 1 and "ultimate bound" in r.stdout and "changed since" in r.stderr, (
+        r.stdout + r.stderr
+    )
 
 
-# ---- replays that run ---------------------------------------------------------------------------------------------
+# ---- replays that run --------------------------------------------------------------------------------------
 
 
 def test_a_real_counterexample_reproduces(tmp_path, saved):
     _, _, cx, _ = saved
     r = _replay(str(_write(tmp_path, cx)), timeout=180)
-    assert r.returncode == 1 and f"{cx['run']}: ||E|| = " in r.stdout and "ultimate bound" in r.stdout, r.stdout + r.stderr
+    assert r.returncode == 1 and f"{cx['run']}: ||E|| = " in r.stdout and "ultimate bound" in r.stdout, (
+        r.stdout + r.stderr
+    )
 
 
 def test_a_relative_spec_is_read_beside_the_counterexample(saved):
@@ -289,7 +297,9 @@ def test_a_relative_spec_is_read_beside_the_counterexample(saved):
 def test_a_counterexample_held_to_the_true_bounds_does_not_reproduce(tmp_path, saved):
     _, _, cx, true = saved
     r = _replay(str(_write(tmp_path, _edit(cx, "bounds.ultimate_bound_E", true.ultimate_E))), timeout=180)
-    assert r.returncode == 0 and "no violation reproduced (max ||y||/envelope = " in r.stdout, r.stdout + r.stderr
+    assert r.returncode == 0 and "no violation reproduced (max ||y||/envelope = " in r.stdout, (
+        r.stdout + r.stderr
+    )
 
 
 def test_a_replay_stopped_by_the_work_cap_is_undecided_not_a_violation(tmp_path, saved, monkeypatch, capsys):
@@ -304,7 +314,8 @@ def test_a_replay_stopped_by_the_work_cap_is_undecided_not_a_violation(tmp_path,
     p = _write(tmp_path, _edit(cx, "bounds.ultimate_bound_E", true.ultimate_E))
     assert cli.main(["replay", str(p)]) == 1
     out = capsys.readouterr().out
-    assert "stopped at the work cap of 50 right-hand-side evaluations" in out and "nothing decided" in out, out
+    assert ("stopped at the work cap of 50 right-hand-side evaluations" in out
+            and "nothing decided" in out), out
 
 
 def test_the_writer_and_the_reader_agree(tmp_path, saved):

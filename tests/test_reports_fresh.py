@@ -14,8 +14,8 @@ import shutil
 
 import pytest
 
-from certify.report import render_markdown
 from certify.regenerate import ROOT, scrub
+from certify.report import render_markdown
 from tests.conftest import PROBLEMS
 
 HOW = "stale: run `python -m certify.regenerate` and commit reports/"

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from ..model.parameters import ParameterBox
 from ..model.interval import enclose
+from ..model.parameters import ParameterBox
 from ..spec.types import Friction, exact
 from .constants import Bound, Constants
 from .rounding import up

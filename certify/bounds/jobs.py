@@ -104,7 +104,8 @@ class Job:
         if self.progress is not None:
             def report(boxes: int, bound: float, seconds: float) -> None:
                 gap = (self.sign * bound / s0 - 1) * self.sign * 100 if s0 else 0.0
-                self.progress(Event("rigorous", f"boxes of {self.name}: gap {gap:.3g} % after {seconds:.0f} s "
+                self.progress(Event("rigorous",
+                                    f"boxes of {self.name}: gap {gap:.3g} % after {seconds:.0f} s "
                                     f"(target {st.tol * 100:.3g} %)", boxes, st.max_boxes))
         with ForkedEvaluate(lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t), st.workers) as f:
             res = maximize_bound(

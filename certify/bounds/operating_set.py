@@ -55,7 +55,10 @@ def _exact_position_box(tr: DesiredTrajectory, goal: bool) -> list[tuple[Fractio
         at = sp.goal if isinstance(sp, PointToPoint) else sp.offset
         return [(exact(g), exact(g)) for g in at]
     if isinstance(sp, Sinusoid):  # offset -+ |amplitude|
-        return [(exact(o) - abs(exact(a)), exact(o) + abs(exact(a))) for o, a in zip(sp.offset, sp.amplitude, strict=True)]
+        return [
+            (exact(o) - abs(exact(a)), exact(o) + abs(exact(a)))
+            for o, a in zip(sp.offset, sp.amplitude, strict=True)
+        ]
     if isinstance(sp, PointToPoint):  # the quintic is monotone: between start and goal
         return [tuple(sorted((exact(s), exact(g)))) for s, g in zip(sp.start, sp.goal, strict=True)]
     assert isinstance(sp, TrajectoryBounds)

@@ -113,7 +113,8 @@ def _construct_float(loader: _Loader, node: yaml.Node) -> Decimal:
         raise _Refused(f"expected a decimal number, found {text!r}", node.start_mark)
     try:
         return Decimal(text)
-    except InvalidOperation:  # an exponent past what a Decimal can hold: refused where it stands (its key path)
+    except InvalidOperation:
+        # an exponent past what a Decimal can hold: refused where it stands (its key path)
         return _HugeNumber(text)
 
 
@@ -441,7 +442,9 @@ def _matrix(node: Any, path: str, n: int) -> tuple[tuple[float, ...], ...]:
             raise _Invalid(f"{path}[{i}]", shape, row)
     import numpy as np  # here, not at the top: refusing a spec without gains never waits for NumPy's import
 
-    a = np.array([[_number(x, f"{path}[{i}][{j}]", R.GAIN) for j, x in enumerate(row)] for i, row in enumerate(node)])
+    a = np.array(
+        [[_number(x, f"{path}[{i}][{j}]", R.GAIN) for j, x in enumerate(row)] for i, row in enumerate(node)]
+    )
     scale = float(np.max(np.abs(a)))
     for i, j in zip(*np.triu_indices(n, 1), strict=True):
         if abs(a[i, j] - a[j, i]) > 1e-12 * scale:
@@ -457,11 +460,12 @@ def _matrix(node: Any, path: str, n: int) -> tuple[tuple[float, ...], ...]:
         raise _Invalid(
             path, f"expected a positive definite matrix (smallest eigenvalue {smallest:g})", _shown(node)
         )
-    if not smallest >= float(R.GAIN_MIN_EIGENVALUE) * (1 - 1e-9):  # a float eigenvalue of the written decimals
+    # a float eigenvalue of the written decimals
+    if not smallest >= float(R.GAIN_MIN_EIGENVALUE) * (1 - 1e-9):
         raise _Invalid(
             path,
-            f"expected a positive definite matrix with smallest eigenvalue >= {float(R.GAIN_MIN_EIGENVALUE):g} "
-            f"(it is {smallest:g}: a gain that small does nothing)",
+            "expected a positive definite matrix with smallest eigenvalue >= "
+            f"{float(R.GAIN_MIN_EIGENVALUE):g} (it is {smallest:g}: a gain that small does nothing)",
             _shown(node),
         )
     return tuple(tuple(float(x) for x in row) for row in a)
@@ -526,7 +530,9 @@ def _payload(node: Any, path: str) -> Payload:
 def _friction(node: Any, path: str, n: int) -> Friction:
     m = _mapping(node, path, ("viscous", "coulomb", "disturbance"))
     return Friction(
-        viscous=_optional(m, "viscous", path, _per_joint(n, _uncertain_in(R.VISCOUS)), (Uncertain.exact(0),) * n),
+        viscous=_optional(
+            m, "viscous", path, _per_joint(n, _uncertain_in(R.VISCOUS)), (Uncertain.exact(0),) * n
+        ),
         coulomb=_optional(m, "coulomb", path, _per_joint(n, _in(R.COULOMB)), (0.0,) * n),
         disturbance=_optional(m, "disturbance", path, _in(R.DISTURBANCE), 0.0),
     )
@@ -579,7 +585,9 @@ def _trajectory(node: Any, path: str, n: int) -> tuple[Trajectory, tuple[Interva
         keys = ("kind", "start", "goal", "duration")
         m = _mapping(node, path, keys, required=keys)
         start, goal = angles(m["start"], _key(path, "start")), angles(m["goal"], _key(path, "goal"))
-        move = PointToPoint(_floats(start), _floats(goal), _number(m["duration"], _key(path, "duration"), R.DURATION))
+        move = PointToPoint(
+            _floats(start), _floats(goal), _number(m["duration"], _key(path, "duration"), R.DURATION)
+        )
         # The quintic is monotone, so it stays in the box spanned by start and goal.
         return move, tuple((min(s, g), max(s, g)) for s, g in zip(start, goal, strict=True))
     keys = ("kind", "velocity", "acceleration", "position")
@@ -673,8 +681,8 @@ def _simulation(node: Any, path: str) -> SimulationSpec:
     if sim.runs * sim.duration > R.SIM_WORK:
         raise _Invalid(
             path,
-            f"runs x duration = {sim.runs} x {sim.duration:g} s = {sim.runs * sim.duration:g} simulated seconds "
-            f"exceeds the cap of {R.SIM_WORK} (about ten minutes of campaign on two cores)",
+            f"runs x duration = {sim.runs} x {sim.duration:g} s = {sim.runs * sim.duration:g} simulated "
+            f"seconds exceeds the cap of {R.SIM_WORK} (about ten minutes of campaign on two cores)",
             hint="ask for fewer runs or a shorter duration",
         )
     return sim
@@ -696,7 +704,8 @@ def _spec(data: Any) -> Spec:
         hint = None if isinstance(name, str) else "write it in quotes"
         raise _Invalid("name", "expected a name of letters, digits, '-' and '_'", name, hint)
     if len(name) > R.NAME_MAX:
-        raise _Invalid("name", f"expected a name of at most {R.NAME_MAX} characters (it names the output folder)",
+        raise _Invalid("name",
+                       f"expected a name of at most {R.NAME_MAX} characters (it names the output folder)",
                        hint=f"it has {len(name)}")
     description = m.get("description")
     if description is not None and not isinstance(description, str):
@@ -772,7 +781,8 @@ def load_spec(path: str | os.PathLike[str]) -> Spec:
         if stat.S_ISDIR(st.st_mode):
             raise SpecError(file, "", "cannot read the spec: it is a folder, not a file")
         if not stat.S_ISREG(st.st_mode):  # a pipe or a device could block the read forever
-            raise SpecError(file, "", "cannot read the spec: it is not a regular file (a pipe, socket or device), which could block the read")
+            raise SpecError(file, "", "cannot read the spec: it is not a regular file (a pipe, socket or "
+                            "device), which could block the read")
         if st.st_size > MAX_BYTES:
             raise SpecError(file, "", too_big)
         with open(path, "rb") as stream:

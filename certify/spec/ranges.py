@@ -121,7 +121,8 @@ def markdown_table() -> str:
     rows = ["| key | accepted |", "|---|---|"]
     rows += [f"| `{key}` | {str(rng).replace('|', chr(92) + '|')} |" for key, rng in TABLE]
     rows += [
-        f"| `controller.Kp`, `controller.Kv` | symmetric, smallest eigenvalue >= {float(GAIN_MIN_EIGENVALUE):g} |",
+        "| `controller.Kp`, `controller.Kv` | symmetric, smallest eigenvalue >= "
+        f"{float(GAIN_MIN_EIGENVALUE):g} |",
         f"| `simulation.runs` | {SIM_RUNS[0]} to {SIM_RUNS[1]} |",
         f"| `simulation.runs` x `simulation.duration` | at most {SIM_WORK} simulated seconds |",
         f"| `simulation.seed` | 0 to {SEED_MAX} |",

@@ -174,7 +174,8 @@ Trajectory = Sinusoid | PointToPoint | TrajectoryBounds
 
 @dataclass(frozen=True)
 class Limits:
-    """Constraints for synthesis: lambda_max(Kp) <= kp_max, lambda_max(Kv) <= kv_max, per-joint |T_i| <= torque_i."""
+    """Constraints for synthesis: lambda_max(Kp) <= kp_max, lambda_max(Kv) <= kv_max, per-joint
+    |T_i| <= torque_i."""
 
     kp_max: float | None = None
     kv_max: float | None = None

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from certify.bounds import Constants, operating_set
-from certify.theorems import Lemma
 from certify.model import control_torque
+from certify.theorems import Lemma
 
 REL = 1e-6  # sampling slack, relative: the constants are sampled sups (best seen + polishing)
 ABS = 1e-12  # and absolute

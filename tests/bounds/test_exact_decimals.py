@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from certify.bounds.friction import friction_constants
+from certify.bounds.jobs import BBSettings
 from certify.bounds.operating_set import rigorous_radius
 from certify.bounds.trajectory_constants import trajectory_constants
-from certify.bounds.jobs import BBSettings
 from certify.model import desired_trajectory, manipulator_for
 from certify.spec import parse_spec
 from tests.conftest import fast_outcome

@@ -338,8 +338,8 @@ class _Server:
         self.ans_r, ans_w = os.pipe()
         script = str(Path(__file__).with_name("server.py"))
         self.p = subprocess.Popen([sys.executable, script, str(req_r), str(ans_w)], env=_env(),
-                                  stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                  pass_fds=(req_r, ans_w), start_new_session=True)
+                                  stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL, pass_fds=(req_r, ans_w), start_new_session=True)
         os.close(req_r)
         os.close(ans_w)
         with _LIVE_LOCK:
@@ -444,8 +444,9 @@ def run_case(case: Case, base: Path) -> Result:
     elapsed = time.monotonic() - t0
     leftovers = _wait_gone(p.pid, 5.0)
     _forget(p.pid)
-    return Result(case, d, None if timed_out else p.returncode, _decode(out), _decode(err), elapsed, timed_out,
-                  before, snapshot(d), watched_before, {w: _entry(w) for w in case.watch}, leftovers)
+    return Result(case, d, None if timed_out else p.returncode, _decode(out), _decode(err), elapsed,
+                  timed_out, before, snapshot(d), watched_before, {w: _entry(w) for w in case.watch},
+                  leftovers)
 
 
 def _reader(stream, lines: list[str], event: threading.Event, pattern: re.Pattern[str] | None) -> None:
@@ -466,8 +467,11 @@ def _run_signal(case: Case, d: Path, before: dict, watched_before: dict) -> Resu
     err_lines: list[str] = []
     out_lines: list[str] = []
     seen = threading.Event()
-    threads = [threading.Thread(target=_reader, args=(p.stderr, err_lines, seen, re.compile(sig.stage)), daemon=True),
-               threading.Thread(target=_reader, args=(p.stdout, out_lines, threading.Event(), None), daemon=True)]
+    threads = [
+        threading.Thread(target=_reader, args=(p.stderr, err_lines, seen, re.compile(sig.stage)),
+                         daemon=True),
+        threading.Thread(target=_reader, args=(p.stdout, out_lines, threading.Event(), None), daemon=True),
+    ]
     for t in threads:
         t.start()
     notes: list[str] = []
@@ -511,7 +515,9 @@ def _run_signal(case: Case, d: Path, before: dict, watched_before: dict) -> Resu
                     notes.append(f"parent gone {time.monotonic() - t_sig:.2f} s after the signal")
                 except subprocess.TimeoutExpired:
                     timed_out = True
-                    problems.append(f"still running {sig.exit_within * scale:.0f} s after the signal (a hang)")
+                    problems.append(
+                        f"still running {sig.exit_within * scale:.0f} s after the signal (a hang)"
+                    )
                 reap_deadline = time.monotonic() + sig.reap_within
                 alive = _alive(workers)
                 while alive and time.monotonic() < reap_deadline:
@@ -529,9 +535,9 @@ def _run_signal(case: Case, d: Path, before: dict, watched_before: dict) -> Resu
     elapsed = time.monotonic() - t0
     leftovers = _wait_gone(p.pid, 1.0 if problems else 5.0)
     _forget(p.pid)
-    return Result(case, d, None if timed_out else p.returncode, "".join(out_lines), "".join(err_lines), elapsed,
-                  timed_out, before, snapshot(d), watched_before, {w: _entry(w) for w in case.watch}, leftovers,
-                  notes, problems)
+    return Result(case, d, None if timed_out else p.returncode, "".join(out_lines), "".join(err_lines),
+                  elapsed, timed_out, before, snapshot(d), watched_before, {w: _entry(w) for w in case.watch},
+                  leftovers, notes, problems)
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -629,7 +635,9 @@ def _disk(r: Result) -> list[str]:
     for k in changed:
         if not any(fnmatch.fnmatchcase(k, pat) for pat in allowed):
             if k in r.before:
-                bad.append(f"a file outside the output set changed: {k}: {r.before.get(k)} -> {r.after.get(k)}")
+                bad.append(
+                    f"a file outside the output set changed: {k}: {r.before.get(k)} -> {r.after.get(k)}"
+                )
             else:
                 bad.append(f"a stray file was left: {k} {r.after.get(k)}")
     if c.out is not None:
@@ -650,7 +658,8 @@ def _disk(r: Result) -> list[str]:
         if e is None:
             bad.append(f"{k} was not written")
         elif e[0] != "file" or e[1] != mode:
-            bad.append(f"{k} has mode {oct(e[1]) if e[0] == 'file' else e[0]}, expected {oct(mode)} (umask {oct(c.umask)})")
+            bad.append(f"{k} has mode {oct(e[1]) if e[0] == 'file' else e[0]}, expected {oct(mode)} "
+                       f"(umask {oct(c.umask)})")
     return bad
 
 
@@ -661,9 +670,12 @@ def classify(r: Result, bad: list[str]) -> str:
     if r.timed_out:
         if r.problems:
             return r.problems[0]
-        progress = [ln for ln in r.stderr.split("\n") if ln.startswith("[certify] ") and " spec " not in ln[:16]]
+        progress = [
+            ln for ln in r.stderr.split("\n") if ln.startswith("[certify] ") and " spec " not in ln[:16]
+        ]
         if r.case.expect <= {2} and progress:
-            return f"accepted, still computing at the {r.case.bound * bound_scale():g} s bound (last: {progress[-1][10:60]})"
+            return (f"accepted, still computing at the {r.case.bound * bound_scale():g} s bound "
+                    f"(last: {progress[-1][10:60]})")
         return f"hang: no exit within {r.case.bound * bound_scale():g} s"
     if "Traceback" in r.stderr or "Traceback" in r.stdout:
         return f"traceback (exit {r.returncode})"
@@ -675,7 +687,9 @@ def classify(r: Result, bad: list[str]) -> str:
             return "exit 3" + (f": {_last(r.stderr)}" if _last(r.stderr) else "")
         if rc == 0 and 0 not in expect:
             return f"false exit 0 (expected {sorted(expect)})"
-        return f"wrong code: exit {rc}, expected {sorted(expect)}" + (f" ({_last(r.stderr)})" if rc not in (0, 1) else "")
+        return f"wrong code: exit {rc}, expected {sorted(expect)}" + (
+            f" ({_last(r.stderr)})" if rc not in (0, 1) else ""
+        )
     return bad[0]
 
 

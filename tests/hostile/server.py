@@ -22,7 +22,8 @@ import traceback
 def _streams() -> tuple[io.TextIOWrapper, io.TextIOWrapper]:
     """Text streams on fds 1 and 2 with what a fresh interpreter would have for a pipe: UTF-8, strict on
     stdout, backslashreplace on stderr."""
-    out = io.TextIOWrapper(io.FileIO(1, "w", closefd=False), encoding="utf-8", errors="strict", write_through=True)
+    out = io.TextIOWrapper(io.FileIO(1, "w", closefd=False), encoding="utf-8", errors="strict",
+                           write_through=True)
     err = io.TextIOWrapper(io.FileIO(2, "w", closefd=False), encoding="utf-8", errors="backslashreplace",
                            write_through=True)
     return out, err

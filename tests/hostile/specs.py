@@ -69,14 +69,16 @@ BASES: dict[str, tuple[str, dict[str, Any]]] = {
     "one-gains": ("planar2-payload", {
         "name": "one-link", "description": "one link, uncertain mass, given gains", "robot": _ONE_LINK,
         "trajectory": {"kind": "sinusoid", "amplitude": [0.5], "omega": [1.0]},
-        "controller": {"alpha": 4.0, "Kp": [[50.0]], "Kv": [[200.0]], "limits": {"kp_max": 50, "kv_max": 200}},
+        "controller": {"alpha": 4.0, "Kp": [[50.0]], "Kv": [[200.0]],
+                       "limits": {"kp_max": 50, "kv_max": 200}},
         "requirements": {"tracking_error": 0.1}, "simulation": _SMALL_SIM}),
     "one-synth": ("planar2-payload", {
         "name": "one-link", "description": "one link, uncertain mass, synthesized gains", "robot": _ONE_LINK,
         "trajectory": {"kind": "sinusoid", "amplitude": [0.5], "omega": [1.0]},
         "controller": {"alpha_range": [0.1, 50.0], "limits": {"kp_max": 400, "kv_max": 100}},
         "requirements": {"tracking_error": 0.1}, "simulation": _SMALL_SIM}),
-    # planar2 with given gains and an uncertain first length: a branch and bound that lasts (with a small --tol)
+    # planar2 with given gains and an uncertain first length: a branch and bound that lasts (with a small
+    # --tol)
     "p2-long-bb": ("planar2-payload", {
         "robot.links[0].length": [0.45, 0.55],
         "controller": {"alpha": 4.0, "Kp": [[100.0, 0.0], [0.0, 100.0]], "Kv": [[50.0, 0.0], [0.0, 50.0]]}}),

@@ -1,5 +1,6 @@
 """The simulation campaign: confirms real certificates, catches loosened ones, records; bounds every run's
-work (a run stopped by the cap or by the integrator is unconfirmed, never a violation). Replay: tests/test_replay.py."""
+work (a run stopped by the cap or by the integrator is unconfirmed, never a violation). Replay:
+tests/test_replay.py."""
 
 from __future__ import annotations
 
@@ -27,7 +28,9 @@ def _bounds(out, **change) -> Bounds:
 
 
 def _small(out, runs=6, duration=3.0):
-    return dataclasses.replace(out.spec, simulation=dataclasses.replace(out.spec.simulation, runs=runs, duration=duration))
+    return dataclasses.replace(
+        out.spec, simulation=dataclasses.replace(out.spec.simulation, runs=runs, duration=duration)
+    )
 
 
 @pytest.fixture(scope="module")
@@ -118,7 +121,9 @@ def _from_rest(out, theta=None):
 
 def _sim(out, bounds, run, duration=3.0, **kw):
     fr = out.spec.robot.friction
-    loop = ClosedLoop(out.arm, out.trajectory, bounds, duration, np.array(fr.coulomb, float), float(fr.disturbance))
+    loop = ClosedLoop(
+        out.arm, out.trajectory, bounds, duration, np.array(fr.coulomb, float), float(fr.disturbance)
+    )
     return simulate(loop, run, **kw)
 
 
@@ -200,12 +205,16 @@ def test_a_campaign_with_a_capped_run_is_unconfirmed_and_the_verdict_says_why(mo
 
     out = fast_outcome("planar2-payload")
     _cap(monkeypatch, 150)
-    c = run_campaign(_small(out, runs=2, duration=2.0), out.arm, out.trajectory, _bounds(out), search=0, workers=1)
+    c = run_campaign(
+        _small(out, runs=2, duration=2.0), out.arm, out.trajectory, _bounds(out), search=0, workers=1
+    )
     assert not c.confirmed and not c.violations and len(c.unfinished) == 2
     o = run(_small(out, runs=2, duration=2.0), fast=True, simulate=True)
-    assert o.campaign is not None and not o.campaign.violations and o.verdict == "not_certified" and o.exit_code == 1
+    assert (o.campaign is not None and not o.campaign.violations and o.verdict == "not_certified"
+            and o.exit_code == 1)
     assert o.reason.startswith("simulation could not confirm the certificate: run ")
-    assert "stopped at the work cap of 150 right-hand-side evaluations" in o.reason and "SOUNDNESS" not in o.reason
+    assert ("stopped at the work cap of 150 right-hand-side evaluations" in o.reason
+            and "SOUNDNESS" not in o.reason)
 
 
 def test_a_real_violation_is_still_a_soundness_failure(monkeypatch):

@@ -574,7 +574,9 @@ def test_error_shows_the_value_as_written() -> None:
         parse_spec(VALID.replace("mass: 1.0,", "mass: -0.25,"), "arm.yaml")
     error = info.value
     assert error.value == -0.25 and type(error.value) is float
-    assert str(error) == "arm.yaml: robot.links[0].mass: expected a non-negative number in [0, 10000] kg (got -0.25)"
+    assert str(error) == (
+        "arm.yaml: robot.links[0].mass: expected a non-negative number in [0, 10000] kg (got -0.25)"
+    )
 
 
 # -- unknown keys --------------------------------------------------------------------------------------------

@@ -51,7 +51,8 @@ class TrigForms:
         half = (point(qhi) - point(qc)).sup
         half = np.maximum(half, (point(qc) - point(qlo)).sup)[box]
         tight = tvn.norm_upper(vertex, x, bflat, (b0flat, half, tvn.derivative_maps(dims)))
-        return (point(tight) + point(self.ulp_vm_norm(x))).sup  # the one-ulp term of exact lengths (intervals.py)
+        # the one-ulp term of exact lengths (intervals.py)
+        return (point(tight) + point(self.ulp_vm_norm(x))).sup
 
 
 
