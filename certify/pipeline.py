@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import TYPE_CHECKING
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,6 +34,8 @@ if TYPE_CHECKING:  # simulation imports Pinocchio: loaded only when a campaign r
     from .simulation.campaign import Campaign
 
 __all__ = ["Requirement", "Outcome", "run"]
+
+_DEFAULT_SETTINGS = BBSettings()  # frozen: one shared default is safe
 
 
 
@@ -95,7 +97,7 @@ def run(
     fast: bool = False,
     progress: Progress | None = None,
     seed: int = 0,
-    settings: BBSettings = BBSettings(),
+    settings: BBSettings = _DEFAULT_SETTINGS,
     simulate: bool | None = None,
 ) -> Outcome:
     """Prove what can be proven about ``spec``'s controller (synthesizing gains when the spec has none).
@@ -133,7 +135,9 @@ def run(
             design = evaluate_design(constants, ctrl.alpha, Kp, Kv, spec.initial_error, limits, "given")
         else:
             say(Event("theorems", "searching alpha for the given gains"))
-            design, search = best_alpha_for_gains(constants, Kp, Kv, limits, ctrl.alpha_range, spec.initial_error)
+            design, search = best_alpha_for_gains(
+                constants, Kp, Kv, limits, ctrl.alpha_range, spec.initial_error
+            )
         base_limits = limits_for_given(Kp, Kv, limits)
     else:
         say(Event("synthesis", "SDPs over alpha"))
@@ -151,7 +155,9 @@ def run(
     timings["theorems"] = time.perf_counter() - t
 
     if design is None:
-        verdict, reason = "not_certified", "no gains within the limits give a Theorem 1 certificate at any alpha"
+        verdict, reason = (
+            "not_certified", "no gains within the limits give a Theorem 1 certificate at any alpha"
+        )
     elif not design.ok:
         verdict, reason = "not_certified", design.reasons[0] if design.reasons else "Theorem 1 does not hold"
     elif fast:
@@ -182,9 +188,12 @@ def run(
             run_, what = campaign.violations[0]
             verdict = "not_certified"
             reason = f"SOUNDNESS FAILURE: simulation broke the certificate ({run_.spec.label}: {what})"
-        elif not campaign.confirmed:  # a run stopped unfinished (work cap, integrator): nothing broken, nothing confirmed
+        elif not campaign.confirmed:
+            # a run stopped unfinished (work cap, integrator): nothing broken, nothing confirmed
             verdict = "not_certified"
-            reason = f"simulation could not confirm the certificate: {campaign.unfinished[0].unfinished_reason}"
+            reason = (
+                f"simulation could not confirm the certificate: {campaign.unfinished[0].unfinished_reason}"
+            )
     timings["total"] = time.perf_counter() - t0
     return Outcome(
         spec, fast, arm, traj, constants, design, search, t1, t2, base,

@@ -43,7 +43,8 @@ if TYPE_CHECKING:  # the pipeline and the simulation are loaded only when needed
     from .simulation.campaign import RunResult
 
 __all__ = [
-    "MAX_BYTES", "SCHEMA", "Counterexample", "ReplayResult", "counterexample", "load_counterexample", "replay",
+    "MAX_BYTES", "SCHEMA", "Counterexample", "ReplayResult", "counterexample", "load_counterexample",
+    "replay",
 ]
 
 SCHEMA = "certify/counterexample/v1"
@@ -152,11 +153,12 @@ def counterexample(outcome: Outcome, spec_path: str) -> Counterexample:
     )
 
 
-# ---- reading ------------------------------------------------------------------------------------------------------
+# ---- reading -----------------------------------------------------------------------------------------------
 
 
 class _NonFinite:
-    """What json's parse_constant makes of NaN / Infinity / -Infinity: refused where it stands, by key path."""
+    """What json's parse_constant makes of NaN / Infinity / -Infinity: refused where it stands, by key
+    path."""
 
     def __init__(self, name: str):
         self.name = name
@@ -232,10 +234,13 @@ class _Checker:
                 self.fail(f"{path}.{k}" if path else k, "missing: every v1 counterexample has it")
         for k in x:
             if k not in keys:
-                self.fail(path, f"unknown key {repr(k)[:40]} (a v1 counterexample has only {', '.join(keys)})")
+                self.fail(path,
+                          f"unknown key {repr(k)[:40]} (a v1 counterexample has only {', '.join(keys)})")
         return x
 
-    def number(self, x: object, path: str, lo: float = -BIG, hi: float = BIG, *, positive: bool = False) -> float:
+    def number(
+        self, x: object, path: str, lo: float = -BIG, hi: float = BIG, *, positive: bool = False
+    ) -> float:
         """A finite JSON number in [lo, hi] (and > 0 when ``positive``)."""
         if isinstance(x, _NonFinite):
             self.fail(path, f"{x.name} is not allowed: every number must be finite")
@@ -289,16 +294,17 @@ class _Checker:
         asym = np.abs(A - A.T)
         if asym.max() > TOL * scale:
             i, j = np.unravel_index(int(asym.argmax()), asym.shape)
-            self.fail(f"{path}[{i}][{j}]", f"the gain matrix must be symmetric: differs from {path}[{j}][{i}]",
-                      float(A[i, j]))
+            self.fail(f"{path}[{i}][{j}]",
+                      f"the gain matrix must be symmetric: differs from {path}[{j}][{i}]", float(A[i, j]))
         lam = float(np.linalg.eigvalsh((A + A.T) / 2).min())
         if not lam >= GAIN_EIG * (1 - TOL):
-            self.fail(path, f"the gain matrix must be positive definite, smallest eigenvalue >= {GAIN_EIG:g}", lam)
+            self.fail(path, f"the gain matrix must be positive definite, smallest eigenvalue >= {GAIN_EIG:g}",
+                      lam)
         return K
 
 
-_TOP = ("schema", "spec", "spec_sha256", "run", "violation", "theta", "theta_names", "y0", "adversarial_friction",
-        "controller", "bounds")
+_TOP = ("schema", "spec", "spec_sha256", "run", "violation", "theta", "theta_names", "y0",
+        "adversarial_friction", "controller", "bounds")
 _CONTROLLER = ("alpha", "Kp", "Kv")
 _BOUNDS = ("lambda_L", "lambda_U", "r1", "ultimate_bound_E", "rest_time", "torque")
 
@@ -320,7 +326,8 @@ def load_counterexample(path: str | os.PathLike[str]) -> Counterexample:
     except ValueError as exc:
         raise SpecError(file, "", f"not a counterexample file: {exc}") from None
     if b"\x00" in data:
-        raise SpecError(file, "", "not a counterexample file: it holds NUL bytes (a binary file?); expected JSON text")
+        raise SpecError(file, "",
+                        "not a counterexample file: it holds NUL bytes (a binary file?); expected JSON text")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -328,9 +335,12 @@ def load_counterexample(path: str | os.PathLike[str]) -> Counterexample:
     try:
         doc = json.loads(text, parse_constant=_NonFinite, object_pairs_hook=_pairs)
     except json.JSONDecodeError as exc:
-        raise SpecError(file, "", f"not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})") from None
+        raise SpecError(file, "",
+                        f"not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})") from None
     except _Duplicate as exc:
-        raise SpecError(file, "", f"not a counterexample file: the key {repr(exc.args[0])[:40]} appears twice") from None
+        raise SpecError(
+            file, "", f"not a counterexample file: the key {repr(exc.args[0])[:40]} appears twice"
+        ) from None
     except RecursionError:
         raise SpecError(file, "", "not a counterexample file: the JSON is nested too deeply") from None
     except ValueError:  # e.g. an integer of more digits than Python converts
@@ -370,7 +380,8 @@ def _validate(doc: object, file: str) -> Counterexample:
 
     b = c.obj(doc["bounds"], "bounds", _BOUNDS)
     lam_L, lam_U, r1, ult = (
-        c.number(b[k], f"bounds.{k}", positive=True) for k in ("lambda_L", "lambda_U", "r1", "ultimate_bound_E")
+        c.number(b[k], f"bounds.{k}", positive=True)
+        for k in ("lambda_L", "lambda_U", "r1", "ultimate_bound_E")
     )
     if lam_L > lam_U * (1 + TOL):
         c.fail("bounds.lambda_L", "lambda_L must not exceed lambda_U (they bound the same V*)", lam_L)
@@ -380,11 +391,11 @@ def _validate(doc: object, file: str) -> Counterexample:
     torque = None
     if b["torque"] is not None:
         torque = c.vector(b["torque"], "bounds.torque", n, lambda v, p: c.number(v, p, positive=True))
-    return Counterexample(spec, sha, run, violation, theta, names, y0, adversarial, alpha, Kp, Kv, lam_L, lam_U, r1,
-                          ult, rest, torque, file)
+    return Counterexample(spec, sha, run, violation, theta, names, y0, adversarial, alpha, Kp, Kv, lam_L,
+                          lam_U, r1, ult, rest, torque, file)
 
 
-# ---- replaying ----------------------------------------------------------------------------------------------------
+# ---- replaying ---------------------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -430,9 +441,9 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
     now = hashlib.sha256(data).hexdigest()
     changed = now != cx.spec_sha256
     if changed and not allow_changed_spec:
-        c.fail("spec_sha256", f"the spec {cx.spec} changed since the counterexample was saved (its sha256 is now "
-               f"{now[:12]}..., saved {cx.spec_sha256[:12]}...); to replay against the spec as it is now, add "
-               "--allow-changed-spec")
+        c.fail("spec_sha256", f"the spec {cx.spec} changed since the counterexample was saved (its sha256 is "
+               f"now {now[:12]}..., saved {cx.spec_sha256[:12]}...); to replay against the spec as it is "
+               "now, add --allow-changed-spec")
     invalid = f"{cx.spec} is not a valid certify spec; run `certify check {cx.spec}` to see why"
     try:
         if b"\x00" in data:
@@ -453,7 +464,7 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
         c.fail("controller.Kp", f"{cx.n} x {cx.n} gains, but the spec's arm has {n} links")
     if len(cx.theta) != box.size:
         c.fail("theta", f"{len(cx.theta)} parameters, but the spec's arm has {box.size}")
-    for i, (mine, theirs) in enumerate(zip(cx.theta_names, box.names)):
+    for i, (mine, theirs) in enumerate(zip(cx.theta_names, box.names, strict=True)):
         if mine != theirs:
             c.fail(f"theta_names[{i}]", "does not name the spec's parameter at this place (another layout)",
                    c._shown(mine))
@@ -464,8 +475,8 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
             c.fail(f"theta[{i}]", f"lies outside the spec's interval for {box.names[i]}", x)
     ny = float(np.linalg.norm(cx.y0))
     if ny > spec.initial_error * (1 + TOL):
-        c.fail("y0", "||y0|| exceeds the spec's initial_error: the certificate covers ||y(0)|| <= initial_error",
-               ny)
+        c.fail("y0", "||y0|| exceeds the spec's initial_error: the certificate covers "
+               "||y(0)|| <= initial_error", ny)
     traj = desired_trajectory(spec.trajectory, n)
     if not traj.explicit:
         c.fail("spec", f"{cx.spec} gives its trajectory by bounds only: there is no q_d(t) to simulate")

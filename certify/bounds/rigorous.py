@@ -51,6 +51,8 @@ from .verified import vector_norm_upper
 
 __all__ = ["BBSettings", "rigorous_constants", "up"]
 
+_DEFAULT_SETTINGS = BBSettings()  # frozen: one shared default is safe
+
 Boxes = dict[str, tuple[np.ndarray, ...]]
 
 
@@ -110,7 +112,7 @@ def rigorous_constants(
     opset: OperatingSet,
     sampled: Constants,
     *,
-    settings: BBSettings = BBSettings(),
+    settings: BBSettings = _DEFAULT_SETTINGS,
     progress: Progress | None = None,
 ) -> tuple[Constants, dict[str, BBResult]]:
     """Replace every constant's ``bound`` by a rigorous enclosure (keeping ``sampled``); returns the

@@ -156,7 +156,7 @@ def maximize(
                 z0,
                 jac=True,
                 method="L-BFGS-B",
-                bounds=list(zip(lo, hi)),
+                bounds=list(zip(lo, hi, strict=True)),
                 options={"maxiter": 200, "ftol": 1e-13, "gtol": 1e-10},
             )
         except (ValueError, FloatingPointError):  # a degenerate start: keep what sampling found

@@ -12,8 +12,8 @@ from fractions import Fraction
 import ival
 import numpy as np
 
-from ..model.trajectory import DesiredTrajectory
 from ..model.interval import enclose
+from ..model.trajectory import DesiredTrajectory
 from ..spec.types import PointToPoint, Sinusoid, TrajectoryBounds, exact
 from .branch_and_bound import maximize_bound
 from .constants import Bound, Constants
@@ -75,14 +75,14 @@ def trajectory_constants(
 def _common_period(omega: list[Fraction], amplitude: list[Fraction]) -> float | None:
     """An upper bound on a common period of the moving joints (None if none exists within 50 periods of the
     fastest joint: then the sup is bounded by its cap)."""
-    ws = [abs(x) for x, a in zip(omega, amplitude) if a != 0 and x != 0]
+    ws = [abs(x) for x, a in zip(omega, amplitude, strict=True) if a != 0 and x != 0]
     if not ws:
         return None
     num = [w.numerator for w in ws]
     den = [w.denominator for w in ws]
     # T = 2 pi L with omega_i L integer for all i: L = lcm(den) / gcd(num * lcm(den) / den)
     lcm_den = math.lcm(*den)
-    g = math.gcd(*[p * (lcm_den // q) for p, q in zip(num, den)])
+    g = math.gcd(*[p * (lcm_den // q) for p, q in zip(num, den, strict=True)])
     L = Fraction(lcm_den, g)
     shortest = min(1 / w for w in ws)
     if L > 50 * shortest:

@@ -165,7 +165,8 @@ class RunResult:
             return (f"run {self.spec.label} stopped at the work cap of {self.work_cap:,} right-hand-side "
                     f"evaluations, at t = {self.t_reached:.4g} s")
         if self.status is RunStatus.FAILED:
-            return f"run {self.spec.label}: the integrator failed at t = {self.t_reached:.4g} s ({self.message})"
+            return (f"run {self.spec.label}: the integrator failed at t = {self.t_reached:.4g} s "
+                    f"({self.message})")
         return ""
 
     @property
@@ -178,7 +179,8 @@ class RunResult:
 
     @property
     def from_rest(self) -> bool:
-        """The run starts at y(0) = 0, inside the ultimate set: the ultimate bound on ||E|| covers all of it."""
+        """The run starts at y(0) = 0, inside the ultimate set: the ultimate bound on ||E|| covers all of
+        it."""
         return not np.any(self.spec.y0)
 
     @property
@@ -233,7 +235,7 @@ class Campaign:
         return max(inside) if inside else None
 
 
-# ---- one run ----------------------------------------------------------------------------------------------------
+# ---- one run -----------------------------------------------------------------------------------------------
 
 
 def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | None = None) -> RunResult:
@@ -248,7 +250,8 @@ def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | 
     plant = TruePlant(arm, run.theta)
     a, Kp, Kv = bounds.alpha, bounds.Kp, bounds.Kv
     offset = 0.0
-    if loop.gravity_measured and traj.goal is not None:  # the static torque at the goal is measured: G(goal) - G_k(goal)
+    # the static torque at the goal is measured: G(goal) - G_k(goal)
+    if loop.gravity_measured and traj.goal is not None:
         offset = plant.gravity(traj.goal) - arm.G(traj.goal, arm.theta_k)
     eps = 1e-2  # smoothing of sign(S): adversarial where |S| > 0.02, and not needlessly stiff
 
@@ -365,12 +368,14 @@ def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
         Tm = np.abs(r.torque).max(axis=0)
         for j in np.nonzero(Tm > np.array(bounds.torque) * (1 + SLACK))[0]:
             k = int(np.abs(r.torque[:, j]).argmax())
-            viol.append(f"|T{j + 1}| = {Tm[j]:.6g} at t = {t[k]:.4g} s exceeds its certified bound {bounds.torque[j]:.6g}")
+            viol.append(f"|T{j + 1}| = {Tm[j]:.6g} at t = {t[k]:.4g} s exceeds its certified bound "
+                        f"{bounds.torque[j]:.6g}")
     if r.from_rest:
         En = r.E_norm
         if En.max() > bounds.ultimate_E * (1 + SLACK) + y_abs:
             k = int(En.argmax())
-            viol.append(f"||E|| = {En[k]:.6g} at t = {t[k]:.4g} s leaves the ultimate bound {bounds.ultimate_E:.6g}")
+            viol.append(f"||E|| = {En[k]:.6g} at t = {t[k]:.4g} s leaves the ultimate bound "
+                        f"{bounds.ultimate_E:.6g}")
     if bounds.rest_time is not None and bounds.rest_time < duration:
         Va = r.V[t >= bounds.rest_time]
         if len(Va) > 1 and np.any(np.diff(Va) > SLACK * max(Va[0], 1e-12) + V_abs):
@@ -378,7 +383,7 @@ def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
     return viol
 
 
-# ---- the campaign -------------------------------------------------------------------------------------------------
+# ---- the campaign ------------------------------------------------------------------------------------------
 
 
 def covering_design(k: int, rows: int, rng: np.random.Generator) -> list[tuple[int, ...]]:
@@ -393,7 +398,9 @@ def covering_design(k: int, rows: int, rng: np.random.Generator) -> list[tuple[i
         uncovered -= {(i, j, c[i], c[j]) for i in range(k) for j in range(i + 1, k)}
     while uncovered and len(chosen) < rows:
         cands = rng.integers(0, 2, size=(200, k))
-        gains = [sum((i, j, c[i], c[j]) in uncovered for i in range(k) for j in range(i + 1, k)) for c in cands]
+        gains = [
+            sum((i, j, c[i], c[j]) in uncovered for i in range(k) for j in range(i + 1, k)) for c in cands
+        ]
         best = tuple(int(x) for x in cands[int(np.argmax(gains))])
         chosen.append(best)
         uncovered -= {(i, j, best[i], best[j]) for i in range(k) for j in range(i + 1, k)}
@@ -431,7 +438,9 @@ def _plan(spec: Spec, arm: Manipulator, rng: np.random.Generator) -> list[RunSpe
     return runs
 
 
-def _map(loop: ClosedLoop, runs: list[RunSpec], workers: int, say: Progress, what: str = "runs") -> list[RunResult]:
+def _map(
+    loop: ClosedLoop, runs: list[RunSpec], workers: int, say: Progress, what: str = "runs"
+) -> list[RunResult]:
     """Every run simulated, in order, over ``workers`` forked processes, with progress every 8 runs."""
     out: list[RunResult] = []
     with Forked(lambda i: simulate(loop, runs[i]), workers) as forked:
@@ -493,11 +502,12 @@ def run_campaign(
         trials, owner = [], []
         for k, r in parents.items():
             for _ in range(per):
-                trials.append(mutate(r, sigma[k], f"search {len(results) + len(trials) + 1} ({k}, from {r.spec.label.split(' (')[0]})"))
+                trials.append(mutate(r, sigma[k], f"search {len(results) + len(trials) + 1} "
+                                     f"({k}, from {r.spec.label.split(' (')[0]})"))
                 owner.append(k)
         new = _map(loop, trials, workers, say, f"adversarial runs (round {rnd + 1} of {rounds})")
         for k, f in objectives.items():
-            mine = [f(x) for x, o in zip(new, owner) if o == k]
+            mine = [f(x) for x, o in zip(new, owner, strict=True) if o == k]
             better = bool(mine) and max(mine) > f(parents[k])
             sigma[k] = min(sigma[k] * 1.5, 0.5) if better else sigma[k] * 0.5
         results += new

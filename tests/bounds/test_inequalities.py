@@ -50,7 +50,7 @@ def thetas(P: Problem) -> st.SearchStrategy[np.ndarray]:
     box, idx = P.arm.box, P.uncertain
     entries = [
         st.one_of(st.sampled_from([float(lo), float(hi)]), _floats(lo, hi))
-        for lo, hi in zip(box.lo[idx], box.hi[idx])
+        for lo, hi in zip(box.lo[idx], box.hi[idx], strict=True)
     ]
     return st.tuples(*entries).map(lambda vals: full_theta(P, np.array(vals, float).reshape(1, len(idx))))
 

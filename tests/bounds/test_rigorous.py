@@ -144,7 +144,7 @@ def test_jensen_factor_bounds_the_normalisation_on_face_patches(seed, n, width):
     xl = _corner_norm_lower(X)[0]
     A = rng.normal(size=(n, n, n))  # a random linear map v -> Vm(v) = sum_i A_i v_i
     f = lambda v: np.linalg.norm(np.tensordot(v, A, axes=1), 2)  # noqa: E731
-    top = max(f(x) / l for x, l in zip(X[0], xl))
+    top = max(f(x) / l for x, l in zip(X[0], xl, strict=True))
     for _ in range(50):
         lam = rng.dirichlet(np.ones(len(corners)))
         x = lam @ X[0]
@@ -199,7 +199,7 @@ def test_branch_and_bound_reports_progress_on_the_safe_side():
                          report=lambda boxes, bound, s: seen.append(bound), report_every=0.0, batch=4,
                          max_boxes=400)
     assert seen and all(b >= 2 * np.sin(1.5) for b in seen)
-    assert all(a >= b for a, b in zip(seen, seen[1:])) and res.bound <= seen[0]
+    assert all(a >= b for a, b in zip(seen, seen[1:], strict=False)) and res.bound <= seen[0]
 
 
 def test_a_half_keeps_its_parents_bound_when_its_own_is_looser():

@@ -65,7 +65,7 @@ def _common_period(sp: Sinusoid) -> float:
     denominators."""
     w = np.array(sp.omega)
     ratios = [Fraction(float(x / w.min())).limit_denominator(12) for x in w]
-    assert all(abs(float(r) - x / w.min()) < 1e-9 for r, x in zip(ratios, w))
+    assert all(abs(float(r) - x / w.min()) < 1e-9 for r, x in zip(ratios, w, strict=True))
     D = math.lcm(*(r.denominator for r in ratios))
     return 2 * np.pi * D / w.min()
 

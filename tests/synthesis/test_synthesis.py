@@ -104,7 +104,7 @@ def test_torque_limits_are_respected_when_feasible():
     c = estimate_constants(spec, out.arm, out.trajectory, opset, budget=Budget.fast())
     d, _ = synthesize(c, 2, ctrl.limits, ctrl.alpha_range, spec.initial_error, grid=9)
     assert d is not None and d.ok
-    assert all(b <= lim for b, lim in zip(d.torque.bound, d.torque.limits))
+    assert all(b <= lim for b, lim in zip(d.torque.bound, d.torque.limits, strict=True))
     # the promise itself: controller (14) stays within the bound (so within the limits) wherever Theorem 1's
     # envelope lets the state go, and the bound is posed on that envelope, not on the search's guess of it
     assert (d.torque.e_max, d.torque.s_max) == (d.ultimate.envelope_E, d.ultimate.envelope_S)
@@ -115,7 +115,7 @@ def test_torque_limits_are_respected_when_feasible():
     tight = Limits(400.0, 100.0, (20.0, 10.0))
     d2, pts = synthesize(c, 2, tight, ctrl.alpha_range, spec.initial_error, grid=5)
     assert d2 is not None and d2.torque is not None
-    assert d2.torque.within == all(b <= lim for b, lim in zip(d2.torque.bound, d2.torque.limits))
+    assert d2.torque.within == all(b <= lim for b, lim in zip(d2.torque.bound, d2.torque.limits, strict=True))
     assert not d2.ok or d2.torque.within
     assert d2.ultimate.holds and d2.ultimate.initial_error_covered
     assert not d2.ok and not d2.torque.within and d2.certified_torque is None

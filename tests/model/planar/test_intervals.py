@@ -38,13 +38,13 @@ def test_interval_regressor_contains_arb_and_is_as_tight(seed):
     for coeffs in (M_coefficients, dM_coefficients):
         yi = _flat(coeffs(*angle_tables(q_iv, IV), Liv, IV))
         ya = _flat(coeffs(*angle_tables(q_arb, ARB), [arb(x) for x in L], ARB))
-        for k in range(5):
+        for _k in range(5):
             qp = rng.uniform(lo, hi)
             yp = _flat(coeffs(*angle_tables([arb(x) for x in qp], ARB), [arb(x) for x in L], ARB))
-            for a, p in zip(yi, yp):
+            for a, p in zip(yi, yp, strict=True):
                 assert float(np.min(a.inf)) <= float(p.lower()) + 1e-15
                 assert float(p.upper()) <= float(np.max(a.sup)) + 1e-15
-        for a, b in zip(yi, ya):
+        for a, b in zip(yi, ya, strict=True):
             wi = float(np.max(a.sup) - np.min(a.inf))
             wa = float(b.upper() - b.lower())
             assert wi <= 1.01 * wa + 1e-12
@@ -153,7 +153,9 @@ def test_exact_lengths_that_are_not_doubles_keep_their_one_ulp_term(seed):
         g_k = ball(ia.pv.g_k.inf, ia.pv.g_k.sup)
         E = ia._ulp["G"]
         for k in range(3):
-            d = sum(((Gd[i][p][k] - Gdk[i][p][k]) * g_k * pi_k[i][p] for i in range(3) for p in range(3)), arb(0))
+            d = sum(
+                ((Gd[i][p][k] - Gdk[i][p][k]) * g_k * pi_k[i][p] for i in range(3) for p in range(3)), arb(0)
+            )
             # (an exact zero comes out of arb as a ball of radius 1e-61: its centre is what must be inside)
             assert float(E.inf[0, 0, k]) <= float(d.mid()) <= float(E.sup[0, 0, k])
     finally:
