@@ -8,6 +8,10 @@ Plain JSON floats; a quantity that does not exist (no real roots, theorem not ap
 radius) is ``null``, never NaN or Infinity. Fields beyond SPEC.md's list are additions, never renames.
 No wall-clock figure appears outside ``timings_s``: the same spec gives the same certificate, byte for
 byte, however busy the machine (tests/test_determinism.py).
+
+The last field, "plots", holds what report.html's figures need beyond the other sections (`plots`): the arm
+at its nominal pose and downsampled time series of a few runs, so that `certify report` re-renders both
+reports from certificate.json alone. Its number lists are written on one line each (`dumps`).
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from .pipeline import Outcome
 from .synthesis import Design
 from .theorems import Theorem2
 
-__all__ = ["SCHEMA", "certificate", "dumps", "finite"]
+__all__ = ["PLOT_DIGITS", "SCHEMA", "certificate", "dumps", "finite", "plots"]
 
 SCHEMA = "certify/certificate/v1"
 
@@ -240,6 +244,7 @@ def certificate(out: Outcome, command: str = "") -> dict:
         ],
         "simulation": _simulation(out),
         "timings_s": {k: round(v, 3) for k, v in out.timings.items()},
+        "plots": plots(out),
     }
 
 
@@ -291,6 +296,95 @@ def _joint_box(out: Outcome) -> np.ndarray:
     return np.array(jl) if jl is not None else np.tile([-math.pi, math.pi], (out.spec.robot.n, 1))
 
 
+# ---- "plots": what report.html draws beyond the other sections ------------------------------------------
+
+PLOT_DIGITS = 8  # significant digits of every number in "plots": far below a pixel (svg.py draws to 0.1 px)
+PLOT_STEP = 3  # every third sample of a run (500 of its 1,500) and its peaks: what the simulation plots draw
+PLOT_RUNS_FROM_REST = 4  # the runs from y(0) = 0 with the largest max ||E(t)||
+
+
+def _rounded(x: float) -> float | None:
+    """``x`` to `PLOT_DIGITS` significant digits; None when it is not finite."""
+    return float(f"{x:.{PLOT_DIGITS}g}") if math.isfinite(x) else None
+
+
+def _series(xs: np.ndarray) -> list[float | None]:
+    return [_rounded(float(x)) for x in xs]
+
+
+def _arm_picture(out: Outcome) -> dict:
+    """The arm at the nominal parameters and q_d(0) (the middle of the joint box for a 'bounds' trajectory):
+    the model's forward kinematics, base to tip, in m."""
+    arm, traj = out.arm, out.trajectory
+    q = traj.q(np.array([0.0]))[0] if traj.explicit else traj.position_box.mean(axis=1)
+    joints = arm.joint_positions(q, arm.theta_k)  # (n + 1, 3)
+    return {"q": _series(q), "joint_positions": [_series(p) for p in joints]}
+
+
+def _runs(out: Outcome) -> dict | None:
+    """||E(t)|| of the runs from y(0) = 0 that strayed furthest; ||y(t)|| and V*(t) of the run closest to its
+    envelope, with that run's envelope and invariant level.
+
+    Every `PLOT_STEP`-th sample, and the peak of every series drawn (so that a figure's highest point is the
+    number the certificate states), at the same sample numbers for every run: the campaign samples every run
+    at the same even times, so a run's times are the first ones of the shared "t" (a run whose are not, one
+    that stopped early at other times, has its own "t")."""
+    c = out.campaign
+    if c is None:
+        return None
+    rest = sorted((r for r in c.runs if r.from_rest), key=lambda r: -float(r.E_norm.max()))
+    rest = rest[:PLOT_RUNS_FROM_REST]
+    w = c.worst
+    series = [r.E_norm for r in rest] + [w.y_norm, w.V]
+    longest = max((r.t for r in [*rest, w]), key=len)
+    pick = np.union1d(np.arange(0, len(longest), PLOT_STEP), [int(np.argmax(x)) for x in series if len(x)])
+    t = longest[pick]
+
+    def mine(r) -> np.ndarray:
+        return pick[pick < len(r.t)]
+
+    def times(r) -> dict:
+        own = r.t[mine(r)]
+        return {} if np.array_equal(own, t[: len(own)]) else {"t": _series(own)}
+
+    return {
+        "t": _series(t),
+        "from_rest": [{"run": r.spec.label, **times(r), "E": _series(r.E_norm[mine(r)])} for r in rest],
+        "worst": {
+            "run": w.spec.label, **times(w),
+            "y": _series(w.y_norm[mine(w)]), "V": _series(w.V[mine(w)]),
+            "envelope_y": _rounded(w.envelope_y), "level": _rounded(w.level),
+        },
+    }
+
+
+def plots(out: Outcome) -> dict:
+    """certificate.json's "plots": the arm picture ("arm") and, when a campaign ran, its time series
+    ("simulation", else null), each number to `PLOT_DIGITS` significant digits."""
+    return {"arm": _arm_picture(out), "simulation": _runs(out)}
+
+
+def _inline(x: Any, level: int) -> str:
+    """JSON text of ``x`` indented as ``json.dumps(indent=2)`` would at ``level``, except that a list of
+    numbers (a time series, a point) stays on one line."""
+    if isinstance(x, list) and not any(isinstance(v, (list, dict)) for v in x):
+        return json.dumps(x, allow_nan=False)
+    pad, inner = "  " * level, "  " * (level + 1)
+    if isinstance(x, dict) and x:
+        items = (f"{inner}{json.dumps(k)}: {_inline(v, level + 1)}" for k, v in x.items())
+        return "{\n" + ",\n".join(items) + f"\n{pad}}}"
+    if isinstance(x, list):
+        return "[\n" + ",\n".join(f"{inner}{_inline(v, level + 1)}" for v in x) + f"\n{pad}]"
+    return json.dumps(x, allow_nan=False)
+
+
 def dumps(cert: dict) -> str:
-    """JSON text; refuses NaN/Infinity so a broken number can never be written."""
-    return json.dumps(cert, indent=2, allow_nan=False) + "\n"
+    """JSON text; refuses NaN/Infinity so a broken number can never be written.
+
+    Indented by two spaces; "plots" comes last, its number lists each on one line (thousands of numbers,
+    one per line, would make certificate.json unreadable)."""
+    rest = {k: v for k, v in cert.items() if k != "plots"}
+    text = json.dumps(rest, indent=2, allow_nan=False)
+    if "plots" in cert:
+        text = text[: -len("\n}")] + ',\n  "plots": ' + _inline(cert["plots"], 1) + "\n}"
+    return text + "\n"

@@ -1,8 +1,10 @@
 """The command line (SPEC.md section 3): the only place that parses argv, prints, and picks exit codes.
 
     certify SPEC.yaml [--out DIR] [--fast]    prove (synthesizing gains if the spec has none), write DIR
-    certify check SPEC.yaml [--out DIR]       CI gate: the spec's own gains and requirements; files only with --out
+    certify check SPEC.yaml [--out DIR]       CI gate: the spec's own gains and requirements; files only
+                                              with --out
     certify replay COUNTEREXAMPLE.json        re-run a simulation that broke a certificate
+    certify report DIR/certificate.json       re-render report.md and report.html from a certificate
 
 Exit codes: 0 certified and every requirement met; 1 ran but not certified, only estimated, or a
 requirement not met; 2 invalid or unreadable spec or arguments; 3 internal or solver failure, or
@@ -26,8 +28,8 @@ from pathlib import Path
 
 from . import __version__
 from .errors import CertifyError, SpecError, UsageError
-
 from .progress import Event
+
 __all__ = ["main"]
 
 EXIT_OK, EXIT_NOT_CERTIFIED, EXIT_SPEC, EXIT_INTERNAL = 0, 1, 2, 3
@@ -78,22 +80,26 @@ def _parser(check: bool) -> argparse.ArgumentParser:
             if check
             else "Certify a robot tracking controller: constants, gains, Theorems 1 and 2, baseline of [6]."
         ),
-        epilog="exit codes: 0 certified and requirements met; 1 not certified, estimated only, or a requirement "
-        "not met; 2 invalid spec; 3 internal or solver failure. Use 'certify check SPEC' in CI.",
+        epilog="exit codes: 0 certified and requirements met; 1 not certified, estimated only, or a "
+        "requirement not met; 2 invalid spec; 3 internal or solver failure. Use 'certify check SPEC' in CI.",
     )
     p.add_argument("spec", help="the robot spec (YAML)")
-    p.add_argument("--out", metavar="DIR", help="output folder" + ("" if check else " (default reports/NAME/)"))
-    p.add_argument("--fast", action="store_true", help="sampled constants with a small budget: an estimate, never a proof")
+    p.add_argument("--out", metavar="DIR",
+                   help="output folder" + ("" if check else " (default reports/NAME/)"))
+    p.add_argument("--fast", action="store_true",
+                   help="sampled constants with a small budget: an estimate, never a proof")
     p.add_argument("--tol", type=_open_unit, default=0.01, metavar="T",
-                   help="branch and bound stops when bound/sampled - 1 <= T for every constant (default 0.01)")
+                   help="branch and bound stops when bound/sampled - 1 <= T for every constant "
+                        "(default 0.01)")
     p.add_argument("--budget", type=_boxes, default=None, metavar="N",
                    help=f"boxes of branch and bound per constant at most (default {_default_boxes()}, "
                         f"{_default_boxes(4)} for arms of 4 or more links): work, not "
-                        "time, so the certificate does not depend on the machine's load; the bound is valid either "
-                        "way, the report shows the gap reached")
+                        "time, so the certificate does not depend on the machine's load; the bound is valid "
+                        "either way, the report shows the gap reached")
     p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     p.add_argument("--summary", action="store_true",
-                   help="print a short Markdown summary (for a CI log or a pull-request comment) instead of the usual lines")
+                   help="print a short Markdown summary (for a CI log or a pull-request comment) instead "
+                        "of the usual lines")
     p.add_argument("--version", action="version", version=f"certify {__version__}")
     return p
 
@@ -199,8 +205,8 @@ def _replay(argv: list[str]) -> int:
     """``certify replay COUNTEREXAMPLE.json``: validate it, simulate the saved run again (bounded work), and
     report what it violates: exit 1 reproduced or stopped by the work cap, 0 none, 2 an invalid file."""
     p = _Parser(prog="certify replay", description="Replay a saved counterexample run.",
-                epilog="exit codes: 1 a violation reproduced, or the run stopped at its work cap; 0 none reproduced; "
-                       "2 an invalid counterexample, or a spec changed since it was saved.")
+                epilog="exit codes: 1 a violation reproduced, or the run stopped at its work cap; 0 none "
+                       "reproduced; 2 an invalid counterexample, or a spec changed since it was saved.")
     p.add_argument("counterexample", help="a counterexample.json written by certify")
     p.add_argument("--allow-changed-spec", action="store_true",
                    help="replay even if the spec's sha256 differs from the one saved in the counterexample")
@@ -214,16 +220,66 @@ def _replay(argv: list[str]) -> int:
         _err(f"certify: invalid counterexample: {exc}")
         return EXIT_SPEC
     if res.spec_changed:
-        _err(f"certify: warning: {cx.spec} changed since the counterexample was saved; replayed against it as it is now")
+        _err(f"certify: warning: {cx.spec} changed since the counterexample was saved; replayed against it "
+             "as it is now")
     r = res.run
     for v in r.violations:
         _print(f"{cx.run}: {v}")
     if r.violations:
         return EXIT_NOT_CERTIFIED
     if not r.ok:
-        _print(f"{cx.run}: nothing decided: {r.unfinished_reason} of {res.duration:g} s, with no violation before")
+        _print(f"{cx.run}: nothing decided: {r.unfinished_reason} of {res.duration:g} s, with no violation "
+               "before")
         return EXIT_NOT_CERTIFIED
     _print(f"{cx.run}: no violation reproduced (max ||y||/envelope = {r.ratio:.4g})")
+    return EXIT_OK
+
+
+def _report(argv: list[str]) -> int:
+    """``certify report DIR/certificate.json [--out DIR2]``: render report.md and report.html again from the
+    certificate alone, beside it or into DIR2 (certificate.json itself is only read); exit 0, or 2 for an
+    unusable certificate or folder."""
+    p = _Parser(prog="certify report", description="Render report.md and report.html from certificate.json.",
+                epilog="exit codes: 0 rendered; 2 an unreadable or invalid certificate or an unusable --out.")
+    p.add_argument("certificate", help="a certificate.json written by certify")
+    p.add_argument("--out", metavar="DIR", help="write the reports into DIR (default: the certificate's)")
+    args = p.parse_args(argv)
+    if args.certificate == "" or args.out == "":
+        p.error("an empty path; give the certificate.json and, with --out, the folder to write into")
+    folder = Path(args.out) if args.out is not None else Path(args.certificate).parent
+    names = ("report.md", "report.html")
+    if os.path.abspath(args.certificate) in {os.path.abspath(folder / n) for n in names}:
+        p.error(f"{args.certificate!r} is one of the reports it would render; give the certificate.json")
+    import jinja2
+
+    from .output import replace_files
+    from .report import html_data, load_certificate, render_html, render_markdown
+
+    try:
+        cert = load_certificate(args.certificate)
+    except SpecError as exc:
+        _err(f"certify: invalid certificate: {exc}")
+        return EXIT_SPEC
+    try:
+        texts = {"report.md": render_markdown(cert), "report.html": render_html(html_data(cert))}
+        files = {name: text.encode("utf-8") for name, text in texts.items()}
+    except (LookupError, TypeError, ValueError, ArithmeticError, AttributeError, jinja2.TemplateError) as exc:
+        _err(f"certify: invalid certificate: {args.certificate}: the reports cannot be drawn from it "
+             f"({exc.__class__.__name__}: {exc}); a certificate certify wrote always can")
+        return EXIT_SPEC
+    if not cert.get("plots"):
+        _err(f"certify: note: {args.certificate} holds no plot data (an older certify wrote it): report.html "
+             "shows no arm and no simulation plots; certify the spec again for them")
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"--out {str(folder)!r}: exists and is not a folder")
+    for name in names:  # refused before anything is written, so that no report is replaced
+        if (folder / name).is_dir() and not (folder / name).is_symlink():
+            raise UsageError(f"{str(folder / name)!r} is a folder; certify writes {name} there")
+    try:
+        written = replace_files(folder, files)
+    except OSError as exc:
+        raise UsageError(f"cannot write the reports into {str(folder)!r} ({exc.strerror or exc})") from None
+    _print(f"wrote {', '.join(str(w) for w in written)}")
     return EXIT_OK
 
 
@@ -234,13 +290,16 @@ def _check_gains(spec, command: str) -> None:
             spec.source, "controller.Kp",
             "certify check verifies the spec's own gains, and this spec gives none: add controller.Kp and "
             "controller.Kv (and controller.alpha)",
-            hint=f"run `certify {command}` once to synthesize them; certificate.json's 'controller' holds the values",
+            hint=f"run `certify {command}` once to synthesize them; certificate.json's 'controller' holds "
+                 "the values",
         )
 
 
 def _run(argv: list[str]) -> int:
     if argv and argv[0] == "replay":
         return _replay(argv[1:])
+    if argv and argv[0] == "report":
+        return _report(argv[1:])
     check = bool(argv) and argv[0] == "check"
     args = _parser(check).parse_args(argv[1:] if check else argv)
     say = (lambda _m: None) if args.quiet else _progress(sys.stderr)
@@ -289,7 +348,7 @@ def _prove(argv: list[str], args, spec, staging, say, t0: float) -> int:
         report = render_markdown(cert)
         staging.write_text("certificate.json", dumps(cert))
         staging.write_text("report.md", report)
-        staging.write_text("report.html", render_html(html_data(cert, outcome)))
+        staging.write_text("report.html", render_html(html_data(cert)))  # from the certificate alone
         if outcome.campaign is not None:
             from .simulation.recording import write_recording
 
@@ -298,7 +357,8 @@ def _prove(argv: list[str], args, spec, staging, say, t0: float) -> int:
                 staging.write_text("counterexample.json", dumps(_counterexample(outcome, args.spec)))
         written = staging.commit()
         if "counterexample.json" in staging.written:
-            _err(f"certify: counterexample saved; replay it with: certify replay {staging.target / 'counterexample.json'}")
+            saved = staging.target / "counterexample.json"
+            _err(f"certify: counterexample saved; replay it with: certify replay {saved}")
         say(Event("", "wrote " + ", ".join(str(w) for w in written)))
     if args.summary:
         _print_lines(render_summary(cert))
@@ -319,7 +379,8 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     import threading
 
-    main_thread = threading.current_thread() is threading.main_thread()  # handlers live in the main thread only
+    # signal handlers live in the main thread only
+    main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         return _run(argv)
@@ -338,7 +399,8 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # a bug: say so plainly; the traceback only on request
         if os.environ.get("CERTIFY_DEBUG"):
             raise
-        _err(f"certify: internal error: {exc.__class__.__name__}: {exc} (set CERTIFY_DEBUG=1 for a traceback)")
+        _err(f"certify: internal error: {exc.__class__.__name__}: {exc} "
+             "(set CERTIFY_DEBUG=1 for a traceback)")
         return EXIT_INTERNAL
     finally:
         if main_thread:

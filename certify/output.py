@@ -24,7 +24,7 @@ from pathlib import Path
 
 from .errors import UsageError
 
-__all__ = ["OUTPUT_FILES", "Staging"]
+__all__ = ["OUTPUT_FILES", "Staging", "replace_files"]
 
 OUTPUT_FILES = ("certificate.json", "report.md", "report.html", "simulation.rrd", "counterexample.json")
 _MARK = ".certify-"  # private folders are named .<target>.certify-<pid>-<random>
@@ -77,7 +77,8 @@ class Staging:
 
     @classmethod
     def open(cls, out: str, option: str = "--out") -> Staging:
-        """Check ``out`` and create the private folder beside it; a `UsageError` (exit 2) if it is unusable."""
+        """Check ``out`` and create the private folder beside it; a `UsageError` (exit 2) if it is
+        unusable."""
 
         def refuse(why: str) -> UsageError:
             return UsageError(f"{option} {out!r}: {why}")
@@ -154,11 +155,13 @@ class Staging:
                 foreign = _foreign(self.target)
                 if foreign:  # appeared while certify ran: keep them, and say so
                     raise UsageError(
-                        f"--out {str(self.target)!r}: files certify did not write appeared in it during the run "
-                        f"({', '.join(foreign[:3])}); nothing was replaced"
+                        f"--out {str(self.target)!r}: files certify did not write appeared in it during the "
+                        f"run ({', '.join(foreign[:3])}); nothing was replaced"
                     )
                 if not _exchange(str(self.private), str(self.target)):
-                    aside = tempfile.mkdtemp(prefix=f".{self.target.name}{_MARK}{os.getpid()}-", dir=self.target.parent)
+                    aside = tempfile.mkdtemp(
+                        prefix=f".{self.target.name}{_MARK}{os.getpid()}-", dir=self.target.parent
+                    )
                     os.rename(self.target, Path(aside) / "previous")
                     os.rename(self.private, self.target)
                     self.private = Path(aside)
@@ -175,3 +178,33 @@ class Staging:
         if self.private is not None:
             shutil.rmtree(self.private, ignore_errors=True)
             self.private = None
+
+
+def replace_files(folder: Path, files: dict[str, bytes]) -> list[Path]:
+    """Write each file to a private one in ``folder`` (created if missing), then rename them all over their
+    names, signals held off: a reader sees whole files, and a failure before the renames replaces none.
+
+    For files beside others certify wrote (`certify report` re-renders the reports next to certificate.json
+    and simulation.rrd, which stay), where `Staging` would replace the whole folder."""
+    folder.mkdir(parents=True, exist_ok=True)
+    mask = _umask()
+    pending: list[tuple[str, Path]] = []  # (private file, its name)
+    try:
+        for name, data in files.items():
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.certify-{os.getpid()}-", dir=folder)
+            pending.append((tmp, folder / name))
+            with open(fd, "wb") as f:
+                f.write(data)
+            os.chmod(tmp, 0o666 & ~mask)
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            while pending:
+                os.replace(*pending[0])
+                pending.pop(0)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+    finally:
+        for tmp, _ in pending:  # not renamed: a failure
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+    return [folder / name for name in files]

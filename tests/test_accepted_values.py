@@ -100,7 +100,8 @@ KEYS: dict[str, tuple[R.Range, Callable, bool]] = {
     "robot.links[1].length": (R.LENGTH, _set("robot.links.1.length"), True),
     "robot.links[0].mass": (R.MASS, _set("robot.links.0.mass"), True),
     "robot.links[1].com": (R.COM, _set("robot.links.1.com"), True),
-    "robot.links[0].com.y": (R.COM, lambda d, v: d["robot"]["links"][0].update(com={"x": 0.25, "y": v}), True),
+    "robot.links[0].com.y": (
+        R.COM, lambda d, v: d["robot"]["links"][0].update(com={"x": 0.25, "y": v}), True),
     "robot.links[1].inertia": (R.INERTIA, _set("robot.links.1.inertia"), True),
     "robot.payload.mass": (R.MASS, _set("robot.payload.mass"), True),
     "robot.friction.viscous[0]": (R.VISCOUS, _set("robot.friction.viscous.0"), True),
@@ -121,10 +122,15 @@ KEYS: dict[str, tuple[R.Range, Callable, bool]] = {
     "controller.limits.kp_max (synthesis)": (R.GAIN_LIMIT, _synthesized("limits.kp_max"), False),
     "controller.limits.kv_max (synthesis)": (R.GAIN_LIMIT, _synthesized("limits.kv_max"), False),
     "controller.limits.torque[0] (synthesis)": (
-        R.TORQUE, lambda d, v: (_synthesized("limits.kp_max")(d, 400), d["controller"]["limits"].update(torque=[v, 100])),
+        R.TORQUE,
+        lambda d, v: (
+            _synthesized("limits.kp_max")(d, 400), d["controller"]["limits"].update(torque=[v, 100])
+        ),
         False),
     "controller.alpha_range (synthesis)": (
-        R.ALPHA, lambda d, v: _synthesized("alpha_range")(d, [v, v * 2] if v * 2 <= R.ALPHA.hi else [v / 2, v]), False),
+        R.ALPHA,
+        lambda d, v: _synthesized("alpha_range")(d, [v, v * 2] if v * 2 <= R.ALPHA.hi else [v / 2, v]),
+        False),
     "initial_error": (R.INITIAL_ERROR, _set("initial_error"), False),
     "requirements.tracking_error": (R.TRACKING_ERROR, _set("requirements.tracking_error"), False),
     "simulation.duration": (R.SIM_DURATION, _set("simulation.duration"), False),
@@ -165,7 +171,7 @@ def _downstream(spec_dict: dict) -> None:
     outcome = run(spec, fast=True, simulate=True)
     cert = certificate(outcome, command="certify accepted.yaml --fast")
     dumps(cert)  # refuses NaN and Infinity
-    render_markdown(cert), render_summary(cert), render_html(html_data(cert, outcome))
+    render_markdown(cert), render_summary(cert), render_html(html_data(cert))
     assert cert["verdict"] in ("estimated", "not_certified")
 
 
@@ -186,7 +192,8 @@ def test_every_key_of_the_ranges_is_drawn():
             assert id(obj) in used, f"ranges.{name} is not drawn by this test"
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@settings(max_examples=30, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(case=_case())
 def test_accepted_values_never_break_a_later_stage(case, short_campaigns):
     key, value, spec = case
@@ -194,7 +201,8 @@ def test_accepted_values_never_break_a_later_stage(case, short_campaigns):
 
 
 @pytest.mark.slow
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@settings(max_examples=400, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(case=_case())
 def test_accepted_values_never_break_a_later_stage_deep(case, short_campaigns):
     key, value, spec = case

@@ -10,13 +10,12 @@ from pathlib import Path
 
 import pytest
 
-from certify.certificate import certificate
-from certify.report import html_data, render_html
-from tests.conftest import fast_outcome
+from certify.report import html_data, load_certificate, render_html
+from tests.conftest import ROOT
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-         "--disable-sync", "--no-first-run", "--disable-quic"]
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
 
 pytestmark = pytest.mark.skipif(
     CHROMIUM is None, reason="no chromium on this machine (`apt-get install chromium`; .ci/run installs it)"
@@ -24,14 +23,15 @@ pytestmark = pytest.mark.skipif(
 
 
 def _browser(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}", *args], capture_output=True,
-                          text=True, timeout=120)
+    return subprocess.run([CHROMIUM, *FLAGS, f"--user-data-dir={tmp_path / 'profile'}", *args],
+                          capture_output=True, text=True, timeout=120)
 
 
 def test_report_renders_in_chromium(tmp_path):
-    out = fast_outcome("slotine-li-2link")
     page = tmp_path / "report.html"
-    html = render_html(html_data(certificate(out), out))
+    # the committed certificate: its "plots" hold the simulation's time series, so every figure is drawn
+    cert = load_certificate(ROOT / "reports" / "slotine-li-2link" / "certificate.json")
+    html = render_html(html_data(cert))
     page.write_text(html)
     dom = _browser(tmp_path, "--enable-logging=stderr", "--v=0", "--dump-dom", page.as_uri())
     assert dom.returncode == 0, dom.stderr[-2000:]

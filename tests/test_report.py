@@ -31,7 +31,8 @@ def test_tables_are_well_formed(problem):
 
 def test_user_text_cannot_break_the_report():
     """Pipes in the description stay prose, as written: GitHub's parser sees the same tables as with a
-    benign description, and the description's own paragraph (tests/report/test_hostile.py: the full corpus)."""
+    benign description, and the description's own paragraph (tests/report/test_hostile.py: the full
+    corpus)."""
     import cmarkgfm
     from cmarkgfm.cmark import Options
 
@@ -51,10 +52,9 @@ def test_user_text_cannot_break_the_report():
 def _html(problem, **change):
     from certify.report import html_data, render_html
 
-    out = fast_outcome(problem)
-    cert = certificate(out)
+    cert = certificate(fast_outcome(problem))
     cert.update(change)
-    return render_html(html_data(cert, out))
+    return render_html(html_data(cert))  # from the certificate alone: the arm from its "plots"
 
 
 def test_html_is_self_contained_and_says_the_verdict_first(problem):
@@ -79,7 +79,8 @@ def test_summary_and_theorem2_conditions():
 
     cert = certificate(fast_outcome("planar3-coulomb"))
     conds = {c["condition"]: c for c in cert["theorem2"]["conditions"]}
-    assert conds["coulomb"]["met"] is False and conds["rest"]["met"] is False and conds["gravity"]["met"] is None
+    assert conds["coulomb"]["met"] is False and conds["rest"]["met"] is False
+    assert conds["gravity"]["met"] is None
     assert conds["viscous"]["met"] is True
     s = render_summary(cert)
     assert s.startswith("**certify planar3-coulomb: ESTIMATED") and "requirement tracking_error" in s

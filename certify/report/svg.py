@@ -35,7 +35,10 @@ class _Axis:
     log: bool = False
 
     def map(self, v: float, a: float, b: float) -> float:
-        lo, hi, v = (math.log10(self.lo), math.log10(self.hi), math.log10(v)) if self.log else (self.lo, self.hi, v)
+        if self.log:
+            lo, hi, v = math.log10(self.lo), math.log10(self.hi), math.log10(v)
+        else:
+            lo, hi = self.lo, self.hi
         return a + (v - lo) / (hi - lo) * (b - a) if hi > lo else (a + b) / 2
 
     def ticks(self) -> list[float]:
@@ -96,19 +99,22 @@ def line_plot(
     px = lambda v: X.map(v, L, width - R)  # noqa: E731
     py = lambda v: Y.map(v, height - B, T)  # noqa: E731
     out = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width} {height}" width="{width}" height="{height}" '
-        f'role="img" aria-label="{_esc(title)}" class="plot">',
+        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width} {height}" width="{width}" '
+        f'height="{height}" role="img" aria-label="{_esc(title)}" class="plot">',
         f'<title>{_esc(title)}</title>',
-        f'<rect x="{L}" y="{T}" width="{width - L - R}" height="{height - T - B}" fill="#fff" stroke="#999"/>',
-        f'<text x="{width / 2}" y="16" text-anchor="middle" font-size="13" font-weight="bold">{_esc(title)}</text>',
+        f'<rect x="{L}" y="{T}" width="{width - L - R}" height="{height - T - B}" fill="#fff" '
+        'stroke="#999"/>',
+        f'<text x="{width / 2}" y="16" text-anchor="middle" font-size="13" font-weight="bold">'
+        f"{_esc(title)}</text>",
         f'<text x="{width / 2}" y="{height - 8}" text-anchor="middle" font-size="12">{_esc(xlabel)}</text>',
-        f'<text x="14" y="{height / 2}" text-anchor="middle" font-size="12" transform="rotate(-90 14 {height / 2})">'
-        f"{_esc(ylabel)}</text>",
+        f'<text x="14" y="{height / 2}" text-anchor="middle" font-size="12" '
+        f'transform="rotate(-90 14 {height / 2})">{_esc(ylabel)}</text>',
     ]
     for t in X.ticks():
         x = px(t)
         out.append(f'<line x1="{x:.1f}" y1="{height - B}" x2="{x:.1f}" y2="{height - B + 4}" stroke="#666"/>')
-        out.append(f'<text x="{x:.1f}" y="{height - B + 16}" text-anchor="middle" font-size="10">{_fmt(t)}</text>')
+        out.append(f'<text x="{x:.1f}" y="{height - B + 16}" text-anchor="middle" font-size="10">'
+                   f"{_fmt(t)}</text>")
     for t in Y.ticks():
         y = py(t)
         out.append(f'<line x1="{L - 4}" y1="{y:.1f}" x2="{L}" y2="{y:.1f}" stroke="#666"/>')
@@ -117,7 +123,7 @@ def line_plot(
         color = s.color or PALETTE[k % len(PALETTE)]
         pts = [
             (px(x), py(y))
-            for x, y in zip(s.x, s.y)
+            for x, y in zip(s.x, s.y, strict=True)
             if math.isfinite(x) and math.isfinite(y) and (x > 0 or not logx) and (y > 0 or not logy)
         ]
         if pts:
@@ -126,13 +132,14 @@ def line_plot(
             out.append(f'<polyline fill="none" stroke="{color}" stroke-width="1.6"{dash} points="{d}"/>')
         ly = T + 14 + 14 * k
         dash = ' stroke-dasharray="6,4"' if s.dashed else ""
-        out.append(f'<line x1="{width - R - 150}" y1="{ly - 4}" x2="{width - R - 130}" y2="{ly - 4}" stroke="{color}"'
-                   f'{dash} stroke-width="2"/>')
+        out.append(f'<line x1="{width - R - 150}" y1="{ly - 4}" x2="{width - R - 130}" y2="{ly - 4}" '
+                   f'stroke="{color}"{dash} stroke-width="2"/>')
         out.append(f'<text x="{width - R - 126}" y="{ly}" font-size="11">{_esc(s.label)}</text>')
     for v, label in hlines:
         if math.isfinite(v) and (v > 0 or not logy):
             y = py(v)
-            out.append(f'<line x1="{L}" y1="{y:.1f}" x2="{width - R}" y2="{y:.1f}" stroke="#555" stroke-dasharray="2,3"/>')
+            out.append(f'<line x1="{L}" y1="{y:.1f}" x2="{width - R}" y2="{y:.1f}" stroke="#555" '
+                       'stroke-dasharray="2,3"/>')
             out.append(f'<text x="{L + 4}" y="{y - 3:.1f}" font-size="10" fill="#333">{_esc(label)}</text>')
     out.append("</svg>")
     return "\n".join(out)
@@ -147,11 +154,12 @@ def arm_picture(points: list[tuple[float, float]], *, title: str, size: int = 30
     sc = (size / 2 - 16) / reach
     P = [(c + x * sc, c - y * sc) for x, y in points]
     out = [
-        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {size} {size}" width="{size}" height="{size}" role="img" '
-        f'aria-label="{_esc(title)}" class="plot">',
+        f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {size} {size}" width="{size}" height="{size}" '
+        f'role="img" aria-label="{_esc(title)}" class="plot">',
         f"<title>{_esc(title)}</title>",
         f'<rect x="0" y="0" width="{size}" height="{size}" fill="#fff" stroke="#999"/>',
-        f'<line x1="0" y1="{c}" x2="{size}" y2="{c}" stroke="#ddd"/><line x1="{c}" y1="0" x2="{c}" y2="{size}" stroke="#ddd"/>',
+        f'<line x1="0" y1="{c}" x2="{size}" y2="{c}" stroke="#ddd"/>'
+        f'<line x1="{c}" y1="0" x2="{c}" y2="{size}" stroke="#ddd"/>',
         '<polyline fill="none" stroke="#1f77b4" stroke-width="6" stroke-linecap="round" points="'
         + " ".join(f"{a:.1f},{b:.1f}" for a, b in P) + '"/>',
     ]
