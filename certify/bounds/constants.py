@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-__all__ = ["Bound", "Constants", "Betas", "beta_terms", "k_alpha", "lambda2"]
+__all__ = ["Bound", "Constants", "Betas", "beta_terms", "k_alpha"]
 
 
 @dataclass(frozen=True)
@@ -53,11 +53,6 @@ class Betas:
 def k_alpha(alpha: float) -> float:
     """``||Edot|| <= k_alpha ||y||`` with ``k_alpha = sqrt(1 + alpha^2)`` (MATH.md section 1)."""
     return math.sqrt(1.0 + alpha * alpha)
-
-
-def lambda2(alpha: float) -> float:
-    """``lambda_max(R2) = alpha (1 + sqrt(1 + alpha^2)) / 2`` (MATH.md section 3)."""
-    return alpha * (1.0 + k_alpha(alpha)) / 2.0
 
 
 @dataclass(frozen=True)

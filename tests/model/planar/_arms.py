@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 from certify.model import Manipulator, ParameterBox, manipulator_for
 from certify.model.planar import PlanarArm, point_box
+from certify.model.planar.layout import PlanarLayout
 from certify.spec import Friction, Link, Payload, PlanarRobot, Uncertain
 
 __all__ = [
@@ -34,16 +35,20 @@ __all__ = [
 
 
 def make_theta(l, m, cx, cy, inertia, payload, g, fd) -> np.ndarray:
-    return np.concatenate(
-        [np.asarray(x, float).ravel() for x in (l, m, cx, cy, inertia)]
-        + [[payload, g], np.asarray(fd, float)]
-    )
+    """theta laid out as the planar model reads it (`PlanarLayout`)."""
+    at = PlanarLayout(len(np.ravel(l)))
+    th = np.zeros(at.size)
+    for where, x in ((at.length, l), (at.mass, m), (at.com_x, cx), (at.com_y, cy), (at.inertia, inertia),
+                     (at.viscous, fd)):
+        th[where] = np.asarray(x, float).ravel()
+    th[at.payload], th[at.gravity] = payload, g
+    return th
 
 
 def exact_box(theta: np.ndarray, n: int) -> ParameterBox:
     """A parameter box that is the single point theta (so theta_k = theta)."""
     th = np.asarray(theta, float)
-    assert th.shape == (6 * n + 2,)
+    assert th.shape == (PlanarLayout(n).size,)
     box = point_box(th, n)
     assert box.lo_exact == box.hi_exact == box.nominal_exact == tuple(Fraction(x) for x in th)
     return box
@@ -69,8 +74,9 @@ def random_theta(rng: np.random.Generator, n: int, *, viscous: bool = False) -> 
 def pin_model(theta: np.ndarray, n: int) -> pin.Model:
     """The same arm built link by link in Pinocchio (revolute z joints, gravity along -y)."""
     th = np.asarray(theta, float)
-    l, m, cx, cy, inertia = (th[k * n : (k + 1) * n] for k in range(5))
-    mp, g = th[5 * n], th[5 * n + 1]
+    at = PlanarLayout(n)
+    l, m, cx, cy, inertia = (th[s] for s in (at.length, at.mass, at.com_x, at.com_y, at.inertia))
+    mp, g = th[at.payload], th[at.gravity]
     model = pin.Model()
     parent = 0
     rot_inertia_rng = np.random.default_rng(12345)

@@ -15,6 +15,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from certify.model.planar.layout import PlanarLayout
+
 from ._arms import arm_for, assert_close, pin_model, random_theta
 
 SEEDS = list(range(32))
@@ -97,7 +99,7 @@ def test_forward_dynamics_without_friction(seed):
 def test_forward_dynamics_with_viscous_friction_and_extra(seed):
     """F = Fd qd + extra: Pinocchio sees the torque T - Fd qd - extra."""
     rng, n, theta, arm, model, data = _case(seed, viscous=True)
-    fd = theta[5 * n + 2 :]
+    fd = theta[PlanarLayout(n).viscous]
     assert np.all(fd > 0)
     for _ in range(STATES):
         q, v, _ = _state(rng, n)

@@ -12,6 +12,8 @@ import pinocchio as pin
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from certify.model.planar.layout import PlanarLayout
+
 from ._arms import arm_and_theta, arm_for, assert_close, pin_model, random_theta, vectors
 
 SETTINGS = settings(max_examples=60, deadline=None)
@@ -79,7 +81,8 @@ def test_dG_matches_central_differences(case):
         e = np.zeros(n)
         e[j] = h
         fd[:, j] = (arm.G(q + e, theta) - arm.G(q - e, theta)) / (2 * h)
-    scale = max(1.0, np.abs(arm.G(q, theta)).max(), theta[5 * n + 1] * theta[n : 2 * n].sum())
+    at = PlanarLayout(n)
+    scale = max(1.0, np.abs(arm.G(q, theta)).max(), theta[at.gravity] * theta[at.mass].sum())
     assert np.abs(arm.dG(q, theta) - fd).max() <= 1e-7 * scale
     assert_close(arm.dG(q, theta), arm.dG(q, theta).T, 1e-12, "dG symmetric (Hessian of the potential)")
 
@@ -93,7 +96,7 @@ def test_M_symmetric_positive_definite(case):
     assert_close(M, M.T, 1e-13, "M symmetric")
     np.linalg.cholesky(M)  # raises if not positive definite
     # M = (translational kinetic energy, PSD) + sum_i I_i u_i u_i' with u_i = [1..1 (i ones), 0..0]
-    inertia = theta[4 * n : 5 * n]
+    inertia = theta[PlanarLayout(n).inertia]
     U = np.tril(np.ones((n, n)))  # row i is u_i
     R = U.T @ np.diag(inertia) @ U
     lam_min = np.linalg.eigvalsh(M).min()
@@ -119,8 +122,9 @@ def test_gravity_without_g_vanishes_and_is_linear_in_g(case):
     n, theta, q, _ = case
     arm = arm_for(theta, n)
     t0, t2 = theta.copy(), theta.copy()
-    t0[5 * n + 1] = 0.0
-    t2[5 * n + 1] = 2.0 * theta[5 * n + 1]
+    g = PlanarLayout(n).gravity
+    t0[g] = 0.0
+    t2[g] = 2.0 * theta[g]
     assert np.all(arm.G(q, t0) == 0.0)
     assert_close(arm.G(q, t2), 2.0 * arm.G(q, theta), 1e-12, "G linear in g")
 
@@ -177,7 +181,7 @@ def test_batch_equals_row_by_row(n, seed, theta_batched):
         for key, val in single.items():
             assert_close(batched[key][b], val, 1e-12, f"batch row {b}: {key}")
     if theta_batched:
-        assert_close(arm.viscous(thetas), thetas[:, 5 * n + 2 :], 0.0, "viscous")
+        assert_close(arm.viscous(thetas), thetas[:, PlanarLayout(n).viscous], 0.0, "viscous")
 
 
 @settings(max_examples=15, deadline=None)
