@@ -15,6 +15,7 @@ import ctypes
 import multiprocessing as mp
 import os
 import signal
+import sys
 from collections.abc import Callable, Iterable, Iterator
 
 __all__ = ["Forked", "can_fork", "fork_pool"]
@@ -34,9 +35,28 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
+class _WhileParentLives:
+    """A worker's stderr that says nothing once its parent is gone: a parent killed outright closes the
+    pipes first and signals its workers after (the kernel's order), so a worker can meet the closed pipe,
+    and multiprocessing would print "Process ForkPoolWorker-N:" and a traceback on the user's terminal in
+    the moment before the signal kills it. A task's own errors reach the parent through the pool, not here."""
+
+    def __init__(self, stream, parent: int):
+        self._stream, self._parent = stream, parent
+
+    def write(self, text: str) -> int:
+        if os.getppid() != self._parent:
+            return len(text)
+        return self._stream.write(text)
+
+    def __getattr__(self, name: str):
+        return getattr(self._stream, name)
+
+
 def _worker_init(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    sys.stderr = _WhileParentLives(sys.stderr, parent)
     _die_with(parent)
 
 

@@ -163,7 +163,8 @@ EDITS = [
 ]
 
 
-@pytest.mark.parametrize("path, value, expected", EDITS, ids=[f"{p}={v!r}"[:60] for p, v, _ in EDITS])
+@pytest.mark.parametrize("path, value, expected", EDITS,
+                         ids=[(f"{p} deleted" if v is DELETE else f"{p}={v!r}")[:60] for p, v, _ in EDITS])
 def test_a_wrong_key_is_refused_with_its_key_path(tmp_path, saved, path, value, expected):
     _, _, cx, _ = saved
     r = _replay(str(_write(tmp_path, _edit(cx, path, value))))

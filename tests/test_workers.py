@@ -45,3 +45,18 @@ def test_registry_emptied_when_the_work_raises():
         with Forked(fn, 2) as forked:
             forked.map([(i,) for i in range(5)])
     assert forked.key not in workers._TASKS and forked.pool is None
+
+
+def test_an_orphaned_worker_says_nothing(capsys):
+    """What a worker writes to stderr once its parent is gone is dropped (the parent killed outright), and
+    passes through while the parent lives."""
+    import sys
+
+    from certify.workers import _WhileParentLives
+
+    alive = _WhileParentLives(sys.stderr, os.getppid())
+    assert alive.write("shown\n") == 6
+    orphan = _WhileParentLives(sys.stderr, os.getppid() + 1)  # not our parent: as if ours had died
+    assert orphan.write("Process ForkPoolWorker-2:\n") == 26
+    orphan.flush()
+    assert capsys.readouterr().err == "shown\n"
