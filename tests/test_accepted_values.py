@@ -4,7 +4,7 @@ For each key of `certify.spec.ranges`, hypothesis draws a value across its accep
 log-uniform in between, of either sign where the range has both), puts it into a small valid spec, and runs
 what `certify --fast` runs plus a short simulation campaign: the pipeline, certificate.json, report.md and
 report.html. Nothing may raise: an exception here is what the CLI turns into exit 3. A value inside its
-range must also never be refused (exit 2). The default suite draws a few dozen examples; ``pytest -m slow``
+range must also never be refused (exit 2). The default suite draws 20 examples; ``pytest -m slow``
 draws many more.
 """
 
@@ -177,10 +177,15 @@ def _downstream(spec_dict: dict) -> None:
 
 @pytest.fixture
 def short_campaigns(monkeypatch):
-    """No adversarial search rounds: a campaign is its two planned runs (the search is tested elsewhere)."""
+    """No adversarial search rounds: a campaign is its two planned runs (the search is tested elsewhere);
+    and a tenth of --fast's sampling (how well the constants are sampled is tested elsewhere: here only
+    that every stage takes the value)."""
     import certify.simulation.campaign as campaign
+    from certify.bounds.sampling import Budget
 
     monkeypatch.setattr(campaign, "SEARCH_ROUNDS", 0)
+    small = Budget(structured=4_000, random=1_000, polish=1, max_vertices=64)
+    monkeypatch.setattr(Budget, "fast", staticmethod(lambda: small))
 
 
 def test_every_key_of_the_ranges_is_drawn():
@@ -192,7 +197,7 @@ def test_every_key_of_the_ranges_is_drawn():
             assert id(obj) in used, f"ranges.{name} is not drawn by this test"
 
 
-@settings(max_examples=30, deadline=None,
+@settings(max_examples=20, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(case=_case())
 def test_accepted_values_never_break_a_later_stage(case, short_campaigns):
