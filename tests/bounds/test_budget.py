@@ -5,20 +5,19 @@ constant's method (a certificate field). And the sampled floor is relative (issu
 
 from __future__ import annotations
 
-import functools
 import re
 
 import numpy as np
 import pytest
 
-from certify.bounds import Budget, estimate_constants, operating_set
+from certify.bounds import operating_set
 from certify.bounds.branch_and_bound import below_floor, maximize_bound
 from certify.bounds.jobs import ForkedEvaluate
 from certify.bounds.rigorous import BBSettings, rigorous_constants
 from certify.errors import InternalError
 from certify.model import desired_trajectory, manipulator_for
 from certify.spec import load_spec
-from tests.conftest import ROOT
+from tests.conftest import ROOT, fast_outcome
 
 from .test_lengths_sound import useless_sampled
 
@@ -32,10 +31,11 @@ def _model(name: str):
     return spec, arm, tr, operating_set(spec.robot, tr)
 
 
-@functools.cache
 def _problem(name: str):
-    spec, arm, tr, op = _model(name)
-    return spec, arm, tr, op, estimate_constants(spec, arm, tr, op, budget=Budget.fast())
+    """The model and sampled constants of the fast pipeline (`estimate_constants` at Budget.fast(), seed 0),
+    from the suite's one cache of it."""
+    out = fast_outcome(name)
+    return out.spec, out.arm, out.trajectory, operating_set(out.spec.robot, out.trajectory), out.constants
 
 
 def _all_bounds(c) -> list:

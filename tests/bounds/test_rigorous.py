@@ -19,7 +19,7 @@ from certify.bounds.verified import interval, lambda_bounds, norm_upper
 from certify.errors import InternalError
 from certify.model import manipulator_for
 from certify.spec import Friction, Link, Payload, PlanarRobot, Uncertain
-from tests.conftest import ROOT
+from tests.conftest import fast_outcome
 
 
 @settings(max_examples=40, deadline=None)
@@ -99,16 +99,14 @@ def test_vertex_enclosure_is_on_the_safe_side_of_random_parameters(seed, n, unce
 
 def test_rigorous_constants_bound_the_samples_on_every_problem(problem):
     """bound >= sampled for every sup (<= for m1), every constant rigorous, gaps reported."""
-    from certify.bounds import Budget, estimate_constants, operating_set
+    from certify.bounds import operating_set
     from certify.bounds.rigorous import BBSettings, rigorous_constants
-    from certify.model import desired_trajectory
-    from certify.spec import load_spec
 
-    spec = load_spec(ROOT / "problems" / f"{problem}.yaml")
-    arm = manipulator_for(spec.robot)
-    tr = desired_trajectory(spec.trajectory, spec.robot.n)
+    # the sampled constants of the fast pipeline (`estimate_constants` at Budget.fast(), seed 0), computed
+    # once per session for the whole suite
+    out = fast_outcome(problem)
+    spec, arm, tr, sampled = out.spec, out.arm, out.trajectory, out.constants
     op = operating_set(spec.robot, tr)
-    sampled = estimate_constants(spec, arm, tr, op, budget=Budget.fast())
     rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=3_000))
     assert rig.rigorous
     for name, b in rig.named().items():
