@@ -35,7 +35,9 @@ from .sampler import (
     trajectory_checks,
 )
 
-SETTINGS = settings(max_examples=200, deadline=None, database=None)
+# 100 single-state examples per problem and test: hypothesis's own overhead per example dominates the
+# checks, and the plain seeded sampler of test_checks_can_fail runs the same checks on 4000 states per group
+SETTINGS = settings(max_examples=100, deadline=None, database=None)
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -103,6 +105,18 @@ def loop_states(P: Problem) -> st.SearchStrategy[LoopState]:
     ).map(build)
 
 
+_STRATEGIES: dict[tuple[str, str], st.SearchStrategy] = {}
+
+
+def _strategy(P: Problem, kind: str) -> st.SearchStrategy:
+    """The strategy ``kind`` for problem P, built once per problem (not once per example)."""
+    key = (P.name, kind)
+    if key not in _STRATEGIES:
+        make = {"q": joint_angles, "theta": thetas, "t": times, "state": loop_states}[kind]
+        _STRATEGIES[key] = make(P)
+    return _STRATEGIES[key]
+
+
 def _assert_holds(out: dict[str, np.ndarray], state) -> None:
     bad = {k: float(v[0]) for k, v in out.items() if not v[0] <= REL}
     assert not bad, f"soundness: relative excess {bad} > {REL} (abs {ABS}) at {state}"
@@ -126,7 +140,7 @@ def _need_design(P: Problem) -> None:
 def test_inertia_bounds(problem_case: Problem, data):
     """m1 I <= M(q, theta) <= m2 I and ||M(q, theta) - M(q, theta_k)|| <= m3."""
     P = problem_case
-    q, theta = data.draw(joint_angles(P), "q"), data.draw(thetas(P), "theta")
+    q, theta = data.draw(_strategy(P, "q"), "q"), data.draw(_strategy(P, "theta"), "theta")
     _assert_holds(inertia_checks(P, q, theta), {"q": q, "theta": theta})
 
 
@@ -135,7 +149,7 @@ def test_inertia_bounds(problem_case: Problem, data):
 def test_coriolis_bounds(problem_case: Problem, data):
     """||Vm_u(q, v)|| <= c_u ||v|| and ||Vm_u(q, v) v|| <= c'_u ||v||^2."""
     P = problem_case
-    q, theta = data.draw(joint_angles(P), "q"), data.draw(thetas(P), "theta")
+    q, theta = data.draw(_strategy(P, "q"), "q"), data.draw(_strategy(P, "theta"), "theta")
     scale = data.draw(st.sampled_from([1.0, 1e-3, 37.0]), "|v|")
     v = scale * data.draw(directions(P.n), "v")[None, :]
     _assert_holds(coriolis_checks(P, q, theta, v), {"q": q, "theta": theta, "v": v})
@@ -146,7 +160,7 @@ def test_coriolis_bounds(problem_case: Problem, data):
 def test_gravity_bounds(problem_case: Problem, data):
     """||G_u(q)|| <= g_u and ||dG_u/dq|| <= L_g."""
     P = problem_case
-    q, theta = data.draw(joint_angles(P), "q"), data.draw(thetas(P), "theta")
+    q, theta = data.draw(_strategy(P, "q"), "q"), data.draw(_strategy(P, "theta"), "theta")
     _assert_holds(gravity_checks(P, q, theta), {"q": q, "theta": theta})
 
 
@@ -157,7 +171,7 @@ def test_trajectory_bounds(problem_case: Problem, data):
     P = problem_case
     if not P.traj.explicit:
         pytest.skip("a 'bounds' trajectory: v_d and lambda3 are given, there is nothing to sample")
-    t = data.draw(times(P), "t")
+    t = data.draw(_strategy(P, "t"), "t")
     _assert_holds(trajectory_checks(P, np.array([t])), {"t": t})
 
 
@@ -172,7 +186,7 @@ def test_lemma_13_bounds_on_the_uncertainty(problem_case: Problem, data):
     Also ||Edot|| <= k_alpha ||y||."""
     P = problem_case
     _need_design(P)
-    s = data.draw(loop_states(P), "state")
+    s = data.draw(_strategy(P, "state"), "state")
     assume(_inside(P, s))
     _assert_holds(lemma13_checks(P, s), s.row(0))
 
@@ -187,7 +201,7 @@ def test_lemma_16_along_the_true_closed_loop(problem_case: Problem, data):
     V* >= lambda_min(Kp) ||E||^2 / 2, V* >= m1 ||S||^2 / 2 that Theorem 1's bounds on ||E||, ||S|| use."""
     P = problem_case
     _need_design(P)
-    s = data.draw(loop_states(P), "state")
+    s = data.draw(_strategy(P, "state"), "state")
     assume(_inside(P, s))
     _assert_holds(lyapunov_checks(P, s), s.row(0))
 
@@ -200,6 +214,6 @@ def test_theorem2_at_rest(problem_case: Problem, data):
     _need_design(P)
     if P.rest is None:
         pytest.skip("Theorem 2 does not apply to this problem")
-    s = data.draw(loop_states(P), "state")
+    s = data.draw(_strategy(P, "state"), "state")
     assume(_inside(P, s, at_rest=True))
     _assert_holds(rest_checks(P, s), s.row(0))
