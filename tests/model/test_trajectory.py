@@ -84,7 +84,9 @@ def test_sinusoid_derivatives(sp):
 def test_sinusoid_constants_commensurate(sp):
     n = len(sp.amplitude)
     traj = desired_trajectory(sp, n)
-    t = np.linspace(0.0, _common_period(sp), 400_001)
+    # >= 500 points per period of the fastest term (common period <= 6 pi / 0.15 s, omega <= 9): the grid's
+    # max is within ~1e-4 of the sup, far inside the 1 % the upper checks allow
+    t = np.linspace(0.0, _common_period(sp), 100_001)
     vmax, amax = _grid_sup(traj.qd, t), _grid_sup(traj.qdd, t)
     assert traj.v_d >= vmax - SLACK
     assert traj.lambda3 >= amax - SLACK
