@@ -27,6 +27,20 @@ def _bounds(out, **change) -> Bounds:
     return dataclasses.replace(Bounds.of(d, t1, rest), **change)
 
 
+def _reuse_constants(monkeypatch, out) -> None:
+    """Let `certify.pipeline.run` on a copy of out's spec (only its simulation section changed) take the
+    sampled constants of the suite's cached fast run instead of sampling the same ones again."""
+    from certify import pipeline
+
+    def estimate(spec, arm, traj, opset, **kw):
+        assert (spec.robot, spec.trajectory, spec.controller) == (
+            out.spec.robot, out.spec.trajectory, out.spec.controller
+        )
+        return out.constants
+
+    monkeypatch.setattr(pipeline, "estimate_constants", estimate)
+
+
 def _small(out, runs=6, duration=3.0):
     return dataclasses.replace(
         out.spec, simulation=dataclasses.replace(out.spec.simulation, runs=runs, duration=duration)
@@ -209,6 +223,7 @@ def test_a_campaign_with_a_capped_run_is_unconfirmed_and_the_verdict_says_why(mo
         _small(out, runs=2, duration=2.0), out.arm, out.trajectory, _bounds(out), search=0, workers=1
     )
     assert not c.confirmed and not c.violations and len(c.unfinished) == 2
+    _reuse_constants(monkeypatch, out)
     o = run(_small(out, runs=2, duration=2.0), fast=True, simulate=True)
     assert (o.campaign is not None and not o.campaign.violations and o.verdict == "not_certified"
             and o.exit_code == 1)
@@ -223,6 +238,7 @@ def test_a_real_violation_is_still_a_soundness_failure(monkeypatch):
 
     out = fast_outcome("planar2-payload")
     monkeypatch.setattr(campaign, "SLACK", -0.999999)  # every run now "breaks" the certificate
+    _reuse_constants(monkeypatch, out)
     o = run(_small(out, runs=2, duration=1.0), fast=True, simulate=True)
     assert o.campaign.violations and o.reason.startswith("SOUNDNESS FAILURE") and o.exit_code == 1
 
