@@ -11,30 +11,42 @@ import pytest
 
 from certify import cli
 from tests._procs import wait_for_children
+from tests._small import ENV, ONE_LINK, ONE_LINK_BOUNDS, ONE_LINK_SYNTHESIZED, write
 from tests.conftest import ROOT
 
 SLOTINE = ROOT / "problems" / "slotine-li-2link.yaml"
-GATED = ROOT / "problems" / "slotine-li-gains.yaml"  # the same arm with its gains in the spec
 
 
 def _certify(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "certify", *args], cwd=cwd, capture_output=True, text=True, timeout=300
+        [sys.executable, "-m", "certify", *args], cwd=cwd, capture_output=True, text=True, timeout=300,
+        env=ENV,
     )
 
 
-def test_exit_1_estimated_writes_certificate_and_report(tmp_path):
-    r = _certify(str(SLOTINE), "--fast", "--out", str(tmp_path / "out"), cwd=tmp_path)
+@pytest.fixture(scope="module")
+def small(tmp_path_factory) -> dict[str, Path]:
+    """The small specs of tests/_small.py, written once, outside every test's tmp_path (only read)."""
+    d = tmp_path_factory.mktemp("specs")
+    return {
+        "gains": write(d, ONE_LINK),
+        "synthesized": write(d, ONE_LINK_SYNTHESIZED, "one-link-synthesized.yaml"),
+        "bounds": write(d, ONE_LINK_BOUNDS, "one-link-bounds.yaml"),
+    }
+
+
+def test_exit_1_estimated_writes_certificate_and_report(tmp_path, small):
+    r = _certify(str(small["synthesized"]), "--fast", "--out", str(tmp_path / "out"), cwd=tmp_path)
     assert r.returncode == 1, r.stderr
     assert "ESTIMATED" in r.stdout
     cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
     assert cert["schema"] == "certify/certificate/v1" and cert["verdict"] == "estimated"
-    assert (tmp_path / "out" / "report.md").read_text().startswith("# certify: slotine-li-2link")
+    assert (tmp_path / "out" / "report.md").read_text().startswith("# certify: one-link")
     assert not list((tmp_path / "out").glob(".*tmp"))  # no temporary files left behind
 
 
-def test_check_writes_no_files_unless_asked(tmp_path):
-    r = _certify("check", str(GATED), "--fast", "--quiet", cwd=tmp_path)
+def test_check_writes_no_files_unless_asked(tmp_path, small):
+    r = _certify("check", str(small["gains"]), "--fast", "--quiet", cwd=tmp_path)
     assert r.returncode == 1, r.stderr
     assert list(tmp_path.iterdir()) == []
     assert r.stderr == ""
@@ -48,11 +60,14 @@ def test_check_refuses_a_spec_without_gains(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_check_takes_the_same_tolerance_and_budget(tmp_path):
-    """The budget reaches the branch and bound of `check` too: a budget of 3 boxes leaves gaps."""
-    r = _certify("check", str(GATED), "--fast", "--quiet", "--tol", "0.5", "--budget", "3", cwd=tmp_path)
+def test_check_takes_the_same_tolerance_and_budget(tmp_path, small):
+    """The budget reaches the branch and bound of `check` too: a budget of 3 boxes leaves gaps (the one-link
+    arm's gravity constants need about 20 and 120 at the default tolerance; its 'bounds' trajectory skips
+    the simulation campaign, which this test does not look at)."""
+    spec = str(small["bounds"])
+    r = _certify("check", spec, "--fast", "--quiet", "--tol", "0.5", "--budget", "3", cwd=tmp_path)
     assert r.returncode == 1, r.stderr
-    r = _certify("check", str(GATED), "--quiet", "--budget", "3", "--out", str(tmp_path / "o"), cwd=tmp_path)
+    r = _certify("check", spec, "--quiet", "--budget", "3", "--out", str(tmp_path / "o"), cwd=tmp_path)
     cert = json.loads((tmp_path / "o" / "certificate.json").read_text())
     assert any("budget" in cert["constants"][k]["method"] for k in ("m1", "c_u", "g_u", "L_g")), r.stderr
 
@@ -93,14 +108,14 @@ def test_exit_2_missing_file_and_usage(tmp_path):
     assert r.returncode == 2 and "usage" in r.stderr
 
 
-def test_exit_3_solver_failure(monkeypatch, capsys, tmp_path):
+def test_exit_3_solver_failure(monkeypatch, capsys, tmp_path, small):
     from certify.errors import SolverFailure
 
     def boom(*a, **k):
         raise SolverFailure("the SDP solver left every alpha undecided: undecided (SolverError)")
 
     monkeypatch.setattr("certify.pipeline.synthesize", boom)
-    code = cli.main([str(SLOTINE), "--fast", "--quiet", "--out", str(tmp_path)])
+    code = cli.main([str(small["synthesized"]), "--fast", "--quiet", "--out", str(tmp_path)])
     assert code == 3
     assert "solver-failure" in capsys.readouterr().err
     assert not (tmp_path / "certificate.json").exists()
@@ -114,32 +129,28 @@ def test_exit_3_internal_error_without_traceback(monkeypatch, capsys):
     assert "internal error: ZeroDivisionError" in err and "Traceback" not in err
 
 
-def test_exit_0_when_certified_and_requirements_met(tmp_path):
-    """Rigorous constants, verified theorem arithmetic, confirmed by simulation: Slotine-Li is certified.
-    (A shorter campaign than the shipped spec's, to keep the suite quick.)"""
-    spec = tmp_path / "slotine.yaml"
-    spec.write_text(
-        GATED.read_text()
-        .replace("  runs: 32", "  runs: 6")
-        .replace("  duration: 10.0\n  runs", "  duration: 4.0\n  runs")
-    )
-    r = _certify("check", str(spec), "--quiet", "--out", str(tmp_path / "out"), cwd=tmp_path)
+def test_exit_0_when_certified_and_requirements_met(tmp_path, small):
+    """Rigorous constants, verified theorem arithmetic, confirmed by simulation: the one-link arm of
+    tests/_small.py is certified and meets both its requirements (Theorem 2 applies: a point-to-point move
+    with the goal's gravity measured). A small arm and a short campaign, to keep the suite quick."""
+    r = _certify("check", str(small["gains"]), "--quiet", "--out", str(tmp_path / "out"), cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
     assert cert["verdict"] == "certified" and all(r["met"] for r in cert["requirements"])
+    assert {r["name"] for r in cert["requirements"]} == {"tracking_error", "asymptotic"}
     assert all(cert["constants"][k]["rigorous"] for k in ("m1", "m2", "m3", "c_u", "c_u_prime", "g_u", "L_g"))
     sim = cert["simulation"]
-    assert sim["confirmed"] and sim["runs"] >= 6 and sim["recording"] == "simulation.rrd"
+    assert sim["confirmed"] and sim["runs"] >= 2 and sim["recording"] == "simulation.rrd"  # spec: runs: 2
     assert (tmp_path / "out" / "simulation.rrd").stat().st_size > 0
     assert not (tmp_path / "out" / "counterexample.json").exists()
 
 
-def test_fast_is_never_a_proof(monkeypatch, tmp_path):
+def test_fast_is_never_a_proof(monkeypatch, tmp_path, small):
     """--fast always means "estimated", even if every constant were rigorous."""
     from certify.bounds.constants import Constants
 
     monkeypatch.setattr(Constants, "rigorous", property(lambda self: True))
-    code = cli.main([str(SLOTINE), "--quiet", "--fast", "--out", str(tmp_path)])
+    code = cli.main([str(small["gains"]), "--quiet", "--fast", "--out", str(tmp_path)])
     cert = json.loads((tmp_path / "certificate.json").read_text())
     assert code == 1 and cert["verdict"] == "estimated"
 
@@ -151,18 +162,15 @@ def test_bad_tolerance_or_budget_is_a_usage_error(tmp_path, args):
     assert "invalid spec" not in r.stderr  # the spec is fine: it is the command line
 
 
-def test_a_broken_certificate_is_loud_and_saves_a_replayable_counterexample(monkeypatch, tmp_path, capsys):
+def test_a_broken_certificate_is_loud_and_saves_a_replayable_counterexample(monkeypatch, tmp_path, capsys,
+                                                                              small):
     """Force every run to count as a violation: the verdict must drop to not_certified (exit 1), stderr must
-    say SOUNDNESS FAILURE, and counterexample.json must replay with `certify replay`."""
+    say SOUNDNESS FAILURE, and counterexample.json must replay with `certify replay`. The one-link arm of
+    tests/_small.py: rigorous constants and a short campaign, as a full `certify` run does."""
     import certify.simulation.campaign as campaign
 
     monkeypatch.setattr(campaign, "SLACK", -0.999999)
-    spec = tmp_path / "slotine.yaml"
-    spec.write_text(
-        SLOTINE.read_text()
-        .replace("  runs: 64", "  runs: 2")
-        .replace("  duration: 10.0\n  runs", "  duration: 2.0\n  runs")
-    )
+    spec = write(tmp_path, ONE_LINK)
     code = cli.main([str(spec), "--quiet", "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
     cert = json.loads((tmp_path / "out" / "certificate.json").read_text())
@@ -183,7 +191,7 @@ def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
     out = tmp_path / "out"
     p = subprocess.Popen([sys.executable, "-m", "certify", str(ROOT / "problems" / "planar3-coulomb.yaml"),
                           "--out", str(out)], cwd=tmp_path, stderr=subprocess.PIPE, stdout=subprocess.PIPE,
-                         text=True, start_new_session=True)
+                         text=True, start_new_session=True, env=ENV)
     lines = []
     deadline = time.time() + 120
     while time.time() < deadline:  # wait until c_u's branch and bound, the one that forks, has started

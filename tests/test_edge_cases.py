@@ -16,7 +16,7 @@ trajectory: TRAJ
 controller:
   limits: {kp_max: 200, kv_max: 50}
 initial_error: 0.05
-simulation: {duration: 2.0, runs: 4}
+simulation: {duration: 0.5, runs: 2}  # the shortest campaign: its length decides nothing here
 """
 
 

@@ -13,9 +13,9 @@ import pytest
 
 from certify.errors import UsageError
 from certify.output import OUTPUT_FILES, Staging
+from tests._small import ENV, ONE_LINK, write
 from tests.conftest import ROOT
 
-GATED = ROOT / "problems" / "slotine-li-gains.yaml"
 PLANAR3 = ROOT / "problems" / "planar3-coulomb.yaml"
 
 
@@ -135,18 +135,20 @@ def test_the_cli_checks_out_before_computing(tmp_path):
     (tmp_path / "f").write_text("x")
     t = time.perf_counter()
     r = subprocess.run([sys.executable, "-m", "certify", str(PLANAR3), "--out", str(tmp_path / "f")],
-                       capture_output=True, text=True, timeout=60)
+                       capture_output=True, text=True, timeout=60, env=ENV)
     assert r.returncode == 2 and "--out" in r.stderr and "Traceback" not in r.stderr
     assert time.perf_counter() - t < 30  # generous: the point is "before the minute of computation"
     assert "rigorous" not in r.stderr and "constants" not in r.stderr
 
 
-def test_a_rerun_leaves_nothing_of_the_previous_set(tmp_path):
-    """A --fast run into a folder where a full run left a recording and a counterexample removes them."""
+def test_a_rerun_leaves_nothing_of_the_previous_set(tmp_path, tmp_path_factory):
+    """A --fast run into a folder where a full run left a recording and a counterexample removes them (the
+    small one-link spec of tests/_small.py: what is tested is the output folder, not the problem)."""
+    spec = write(tmp_path_factory.mktemp("spec"), ONE_LINK)
     out = tmp_path / "out"
     _set(out, "old")
-    r = subprocess.run([sys.executable, "-m", "certify", str(GATED), "--fast", "--quiet", "--out", str(out)],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run([sys.executable, "-m", "certify", str(spec), "--fast", "--quiet", "--out", str(out)],
+                       capture_output=True, text=True, timeout=300, env=ENV)
     assert r.returncode == 1, r.stderr
     assert sorted(p.name for p in out.iterdir()) == ["certificate.json", "report.html", "report.md"]
     assert [p.name for p in tmp_path.iterdir()] == ["out"]

@@ -22,6 +22,7 @@ from certify.certificate import dumps
 from certify.replay import counterexample, load_counterexample
 from certify.simulation.campaign import Bounds, run_campaign
 from certify.spec import load_spec
+from tests._small import ENV
 from tests.conftest import ROOT, fast_outcome
 
 SECRET = "hunter2-SECRET-do-not-print"
@@ -29,7 +30,7 @@ SECRET = "hunter2-SECRET-do-not-print"
 
 def _replay(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
     r = subprocess.run([sys.executable, "-m", "certify", "replay", *args], capture_output=True, text=True,
-                       timeout=timeout, cwd=ROOT, check=False)
+                       timeout=timeout, cwd=ROOT, check=False, env=ENV)
     assert "Traceback" not in r.stderr + r.stdout, r.stderr
     return r
 
@@ -37,11 +38,11 @@ def _replay(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def saved(tmp_path_factory):
     """(folder, spec path, a reproducing counterexample's JSON, the bounds that hold): planar2-payload,
-    2 runs of 2 s, against an ultimate bound of 1e-6 rad."""
+    2 runs of 0.5 s (every replay below simulates one again), against an ultimate bound of 1e-6 rad."""
     d = tmp_path_factory.mktemp("replay")
     text = (ROOT / "problems" / "planar2-payload.yaml").read_text()
     spec_path = d / "planar2.yaml"
-    spec_path.write_text(text.replace("  duration: 10.0\n  runs: 64", "  duration: 2.0\n  runs: 2"))
+    spec_path.write_text(text.replace("  duration: 10.0\n  runs: 64", "  duration: 0.5\n  runs: 2"))
     spec = load_spec(spec_path)
     out = fast_outcome("planar2-payload")  # the same robot, gains and theorems: only the simulation differs
     true = Bounds.of(out.design, out.theorem1, None)
@@ -291,7 +292,7 @@ def test_a_relative_spec_is_read_beside_the_counterexample(saved):
     d, spec_path, cx, _ = saved
     p = _write(d, _edit(cx, "spec", spec_path.name), "relative.json")
     r = subprocess.run([sys.executable, "-m", "certify", "replay", str(p)], capture_output=True, text=True,
-                       timeout=180, cwd="/", check=False)
+                       timeout=180, cwd="/", check=False, env=ENV)
     assert r.returncode == 1 and "ultimate bound" in r.stdout, r.stdout + r.stderr
 
 
