@@ -4,6 +4,10 @@ The same spec is certified twice, once on an idle machine and once beside two pr
 cores busy; certificate.json, less ``timings_s``, must be identical byte for byte. The spec makes the branch
 and bound's box budget bind (an uncertain centre of mass, a tight tolerance, a small --budget): when the
 budget was wall-clock seconds, the loaded run stopped with fewer boxes and a looser bound.
+
+Kept cheap, since it runs certify twice: one link (its gravity constants' searches are the ones the budget
+stops; the sampled estimate of a one-link arm costs a fifth of a two-link one's) and the shortest campaign
+(2 planned runs of 0.1 s, plus the adversarial search), which is in the certificate and so is compared too.
 """
 
 from __future__ import annotations
@@ -14,23 +18,24 @@ import sys
 import time
 from pathlib import Path
 
+from tests._small import ENV
+
 SPEC = """\
 name: determinism
-description: two-link arm whose branch and bound stops at its box budget
+description: one-link arm whose branch and bound stops at its box budget
 robot:
   kind: planar
   gravity: 9.81
   links:
-    - {length: 0.5, mass: 2.0, com: {x: [0.2, 0.3], y: [-0.02, 0.02]}, inertia: 0.04}
-    - {length: 0.4, mass: [1.2, 1.8], com: 0.2, inertia: [0.015, 0.025]}
+    - {length: 0.5, mass: [1.5, 2.5], com: {x: [0.2, 0.3], y: [-0.02, 0.02]}, inertia: [0.03, 0.05]}
   payload: {mass: [0.0, 0.5]}
-trajectory: {kind: sinusoid, amplitude: [0.4, 0.4], omega: [1.0, 1.5]}
+trajectory: {kind: sinusoid, amplitude: [0.4], omega: [1.0]}
 controller:
   alpha: 2.0
-  Kp: [[300, 0], [0, 200]]
-  Kv: [[60, 0], [0, 40]]
+  Kp: [[300]]
+  Kv: [[60]]
 initial_error: 0.02
-simulation: {duration: 1.5, runs: 4, seed: 1}
+simulation: {duration: 0.1, runs: 2, seed: 1}
 """
 
 HOG = "import time\nend = time.time() + 600\nwhile time.time() < end: pass\n"
@@ -38,7 +43,8 @@ HOG = "import time\nend = time.time() + 600\nwhile time.time() < end: pass\n"
 
 def _certify(spec: Path, out: Path) -> dict:
     r = subprocess.run([sys.executable, "-m", "certify", str(spec), "--quiet", "--out", str(out),
-                        "--tol", "0.0001", "--budget", "600"], capture_output=True, text=True, timeout=600)
+                        "--tol", "0.0001", "--budget", "300"], capture_output=True, text=True, timeout=600,
+                       env=ENV)
     assert r.returncode in (0, 1), r.stderr
     cert = json.loads((out / "certificate.json").read_text())
     cert.pop("timings_s")
