@@ -53,17 +53,28 @@ class _WhileParentLives:
         return getattr(self._stream, name)
 
 
-def _worker_init(parent: int) -> None:
+_HELD = {signal.SIGINT, signal.SIGTERM}
+
+
+def _worker_init(parent: int, mask: set) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     sys.stderr = _WhileParentLives(sys.stderr, parent)
     _die_with(parent)
+    signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # held since the fork: a Ctrl-C now meets SIG_IGN
 
 
 def fork_pool(workers: int):
     """A ``multiprocessing.Pool`` of ``workers`` forked processes that leave signals to the parent and die
     with it."""
-    return mp.get_context("fork").Pool(workers, initializer=_worker_init, initargs=(os.getpid(),))
+    # SIGINT and SIGTERM are held while the workers are forked: a Ctrl-C in the moment between a worker's
+    # fork and its initializer would otherwise meet Python's own handler there (a KeyboardInterrupt
+    # traceback from the worker); held, it waits in the parent and is raised there once the pool exists
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    try:
+        return mp.get_context("fork").Pool(workers, initializer=_worker_init, initargs=(os.getpid(), old))
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 # what forked workers run: closures cannot be pickled, but fork inherits them

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from certify import cli
-from tests._procs import wait_for_children
+from tests._procs import wait_for_ready_children
 from tests._small import ENV, ONE_LINK, ONE_LINK_BOUNDS, ONE_LINK_SYNTHESIZED, write
 from tests.conftest import ROOT
 
@@ -199,7 +199,9 @@ def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
         lines.append(line)
         if "rigorous: c_u" in line or not line:
             break
-    assert wait_for_children(p.pid), "no worker process started: " + "".join(lines)[-2000:]
+    # the workers exist and have run their initializer (they ignore SIGINT): Ctrl-C now tests the parent
+    started = wait_for_ready_children(p.pid, signal.SIGINT)
+    assert started, "no worker process started: " + "".join(lines)[-2000:]
     os.killpg(p.pid, signal.SIGINT)
     _, err = p.communicate(timeout=60)
     err = "".join(lines) + err

@@ -60,3 +60,19 @@ def test_an_orphaned_worker_says_nothing(capsys):
     assert orphan.write("Process ForkPoolWorker-2:\n") == 26
     orphan.flush()
     assert capsys.readouterr().err == "shown\n"
+
+
+@pytest.mark.skipif(not can_fork(), reason="no fork on this platform")
+def test_workers_ignore_ctrl_c_from_birth_and_the_parent_keeps_its_handlers():
+    """Ctrl-C is held while the workers are forked: each ignores SIGINT before it can receive one, and the
+    parent's mask and handlers are as they were once the pool exists."""
+    import signal
+
+    from tests._procs import ignores
+
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, set())
+    with Forked(lambda: os.getpid(), 2) as forked:
+        pids = set(forked.map([()] * 4))
+        assert pids and all(ignores(p, signal.SIGINT) for p in pids)
+        assert signal.pthread_sigmask(signal.SIG_BLOCK, set()) == before
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
