@@ -3,7 +3,7 @@
 The cases run as subprocesses (`python -m certify ...`, each in its own folder and session) in a small pool
 (CERTIFY_CORPUS_JOBS, default min(2, cores)) started when the first case is reached, longest first; each
 test then waits for its own case and judges it. Only the selected cases run (`-k` works as usual). Under
-pytest-xdist (the default suite) every case runs in one worker (``--dist loadgroup``).
+pytest-xdist (the default suite) every case runs in one worker (``--dist loadfile``, pyproject.toml).
 """
 
 from __future__ import annotations
@@ -18,9 +18,6 @@ from tests.hostile import runner
 from tests.hostile.cases import CASES, by_id
 
 CASE_BY_ID = by_id()
-
-# one pytest-xdist worker runs the whole corpus: its session fixture starts every selected case at once
-pytestmark = pytest.mark.xdist_group("corpus")
 
 
 @pytest.fixture(scope="session")

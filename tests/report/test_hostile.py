@@ -251,7 +251,7 @@ def _base(kind: str, field: str) -> list[tuple]:
     return _Events(_md_to_html(render_markdown(c) if kind == "md" else render_summary(c))).ev
 
 
-@pytest.mark.parametrize("field, value", _cases())
+@pytest.mark.parametrize("field, value", list(_cases()))
 def test_markdown_structure_survives_user_text(field, value):
     md = render_markdown(_cert(field, value))
     _no_controls("report.md", md)
@@ -289,7 +289,7 @@ def test_summary_structure_survives_user_text(field, value):
     _check_readable(ev, field, value)
 
 
-@pytest.mark.parametrize("field, value", _cases())
+@pytest.mark.parametrize("field, value", list(_cases()))
 def test_html_structure_survives_user_text(field, value):
     html = _html(_cert(field, value))
     _no_controls("report.html", html)
