@@ -365,18 +365,25 @@ class _Server:
     def alive(self) -> bool:
         return self.p.poll() is None
 
-    def close(self) -> None:
+    def close(self, graceful: bool = False) -> None:
+        """End the server, killed with its group; ``graceful``: asked first (its request pipe closed, so it
+        leaves its loop and exits as Python does, writing what an exit writes, coverage data included), and
+        killed only if it lingers. A server that hung on a case is killed at once."""
+        try:
+            os.close(self.req_w)
+        except OSError:
+            pass
+        if graceful:
+            try:
+                self.p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                pass
         try:
             os.killpg(self.p.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
             pass
         self.p.wait()
         _forget(self.p.pid)
-        for fd in (self.req_w,):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
         self.answers.close()
 
 
@@ -400,7 +407,7 @@ def close_servers() -> None:
         _ALL_SERVERS.clear()
     for srv in servers:
         if srv.alive():
-            srv.close()
+            srv.close(graceful=True)
 
 
 def _in_server(case: Case, d: Path, before: dict, watched_before: dict) -> Result:
