@@ -32,6 +32,8 @@ def corpus(request, tmp_path_factory):
         yield futures
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
+        if all(f.done() for f in futures.values()):  # a normal end: the servers exit as Python does
+            runner.close_servers()
         runner.kill_all()
         pool.shutdown(wait=True)
         shutil.rmtree(base, ignore_errors=True)
