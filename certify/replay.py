@@ -30,13 +30,13 @@ import json
 import math
 import os
 import re
-import stat
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import InternalError, SpecError
+from .files import DuplicateKey, IsFolder, Unreadable, read_regular, unique_keys
 
 if TYPE_CHECKING:  # the pipeline and the simulation are loaded only when needed
     from .pipeline import Outcome
@@ -164,41 +164,9 @@ class _NonFinite:
         self.name = name
 
 
-class _Duplicate(Exception):
-    pass
-
-
-def _pairs(pairs: list[tuple[str, Any]]) -> dict:
-    out: dict = {}
-    for k, v in pairs:
-        if k in out:
-            raise _Duplicate(k)
-        out[k] = v
-    return out
-
-
-def _read(path: str, limit: int) -> bytes:
-    """The bytes of a regular file of at most ``limit`` bytes (raises OSError, or ValueError saying why not).
-
-    Opened without blocking, so a FIFO or a device named as the file is refused instead of waited on."""
-    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
-    try:
-        st = os.fstat(fd)
-        if stat.S_ISDIR(st.st_mode):
-            raise ValueError("it is a directory, not a file")
-        if not stat.S_ISREG(st.st_mode):
-            raise ValueError("it is not a regular file")
-        if st.st_size > limit:
-            raise ValueError(f"it is larger than {limit} bytes")
-        f = os.fdopen(fd, "rb")
-    except BaseException:
-        os.close(fd)
-        raise
-    with f:
-        data = f.read(limit + 1)  # it may still be growing
-    if len(data) > limit:
-        raise ValueError(f"it is larger than {limit} bytes")
-    return data
+def _unreadable(exc: Unreadable) -> str:
+    """Why a named file is not read, in replay's words."""
+    return "it is a directory, not a file" if isinstance(exc, IsFolder) else str(exc)
 
 
 def _kind(x: object) -> str:
@@ -319,12 +287,12 @@ def load_counterexample(path: str | os.PathLike[str]) -> Counterexample:
     """
     file = os.fsdecode(path)
     try:
-        data = _read(file, MAX_BYTES)
+        data = read_regular(file, MAX_BYTES)
     except OSError as exc:
         why = exc.strerror or exc.__class__.__name__
         raise SpecError(file, "", f"cannot read the counterexample: {why}") from None
-    except ValueError as exc:
-        raise SpecError(file, "", f"not a counterexample file: {exc}") from None
+    except Unreadable as exc:
+        raise SpecError(file, "", f"not a counterexample file: {_unreadable(exc)}") from None
     if b"\x00" in data:
         raise SpecError(file, "",
                         "not a counterexample file: it holds NUL bytes (a binary file?); expected JSON text")
@@ -333,13 +301,13 @@ def load_counterexample(path: str | os.PathLike[str]) -> Counterexample:
     except UnicodeDecodeError as exc:
         raise SpecError(file, "", f"not a counterexample file: not UTF-8 text (byte {exc.start})") from None
     try:
-        doc = json.loads(text, parse_constant=_NonFinite, object_pairs_hook=_pairs)
+        doc = json.loads(text, parse_constant=_NonFinite, object_pairs_hook=unique_keys)
     except json.JSONDecodeError as exc:
         raise SpecError(file, "",
                         f"not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})") from None
-    except _Duplicate as exc:
+    except DuplicateKey as exc:
         raise SpecError(
-            file, "", f"not a counterexample file: the key {repr(exc.args[0])[:40]} appears twice"
+            file, "", f"not a counterexample file: the key {repr(exc.key)[:40]} appears twice"
         ) from None
     except RecursionError:
         raise SpecError(file, "", "not a counterexample file: the JSON is nested too deeply") from None
@@ -433,11 +401,11 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
     c = _Checker(cx.source)
     where = cx.spec_path
     try:
-        data = _read(where, SPEC_MAX_BYTES)
+        data = read_regular(where, SPEC_MAX_BYTES)
     except OSError as exc:
         c.fail("spec", f"cannot read the spec {cx.spec}: {exc.strerror or exc.__class__.__name__}")
-    except ValueError as exc:
-        c.fail("spec", f"cannot use the spec {cx.spec}: {exc}")
+    except Unreadable as exc:
+        c.fail("spec", f"cannot use the spec {cx.spec}: {_unreadable(exc)}")
     now = hashlib.sha256(data).hexdigest()
     changed = now != cx.spec_sha256
     if changed and not allow_changed_spec:

@@ -14,8 +14,8 @@ from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "certify"
 ORDER = [
-    "errors", "progress", "workers", "spec", "model", "bounds", "theorems", "synthesis", "simulation",
-    "report",
+    "errors", "files", "progress", "workers", "spec", "model", "bounds", "theorems", "synthesis",
+    "simulation", "report",
 ]
 TOP = {"pipeline", "certificate", "cli", "regenerate", "output", "replay", "__init__", "__main__"}
 

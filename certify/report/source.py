@@ -14,12 +14,12 @@ import json
 import math
 import os
 import re
-import stat
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 from ..errors import SpecError
+from ..files import DuplicateKey, Unreadable, read_regular, unique_keys
 from .wording import CONSTANT_ROWS
 
 __all__ = ["MAX_BYTES", "READABLE", "SHAPE", "load_certificate"]
@@ -230,42 +230,8 @@ class _Constant(ValueError):
     """What json's parse_constant makes of NaN / Infinity: certify never writes them."""
 
 
-class _Duplicate(ValueError):
-    pass
-
-
 def _refuse_constant(name: str) -> None:
     raise _Constant(name)
-
-
-def _pairs(pairs: list[tuple[str, Any]]) -> dict:
-    out: dict = {}
-    for k, v in pairs:
-        if k in out:
-            raise _Duplicate(k)
-        out[k] = v
-    return out
-
-
-def _read(path: str) -> bytes:
-    """The bytes of a regular file of at most MAX_BYTES, opened without blocking (a FIFO is refused, not
-    waited on); OSError, or ValueError saying why not."""
-    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
-    try:
-        st = os.fstat(fd)
-        if stat.S_ISDIR(st.st_mode):
-            raise ValueError("it is a folder, not a file")
-        if not stat.S_ISREG(st.st_mode):
-            raise ValueError("it is not a regular file")
-        f = os.fdopen(fd, "rb")
-    except BaseException:
-        os.close(fd)
-        raise
-    with f:
-        data = f.read(MAX_BYTES + 1)
-    if len(data) > MAX_BYTES:
-        raise ValueError(f"it is larger than {MAX_BYTES} bytes")
-    return data
 
 
 # what may stand where a parser that ran out of text stopped: the start of a number or of a literal
@@ -296,10 +262,10 @@ def load_certificate(path: str | os.PathLike[str]) -> dict:
         raise SpecError(file, where, message)
 
     try:
-        data = _read(file)
+        data = read_regular(file, MAX_BYTES)
     except OSError as exc:
         fail("", f"cannot read the certificate: {exc.strerror or exc.__class__.__name__}")
-    except ValueError as exc:
+    except Unreadable as exc:
         fail("", f"not a certificate: {exc}")
     try:
         text = data.decode("utf-8")
@@ -308,14 +274,14 @@ def load_certificate(path: str | os.PathLike[str]) -> dict:
     if not text.strip():
         fail("", "the file is empty; expected the certificate.json certify writes")
     try:
-        doc = json.loads(text, parse_constant=_refuse_constant, object_pairs_hook=_pairs)
+        doc = json.loads(text, parse_constant=_refuse_constant, object_pairs_hook=unique_keys)
     except json.JSONDecodeError as exc:
         fail("", f"not valid JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})"
              + ("; the file ends early: truncated?" if _truncated(text, exc) else ""))
     except _Constant as exc:
         fail("", f"not a certificate: it holds {exc.args[0]}, which certify never writes")
-    except _Duplicate as exc:
-        fail("", f"not a certificate: the key {repr(exc.args[0])[:40]} appears twice")
+    except DuplicateKey as exc:
+        fail("", f"not a certificate: the key {repr(exc.key)[:40]} appears twice")
     except RecursionError:
         fail("", "not a certificate: the JSON is nested too deeply")
     except ValueError:  # an integer of more digits than Python converts

@@ -20,7 +20,6 @@ import hashlib
 import math
 import os
 import re
-import stat
 from collections.abc import Callable, Hashable, Sequence
 from decimal import Decimal, InvalidOperation
 from fractions import Fraction
@@ -30,6 +29,7 @@ from typing import Any, ClassVar, Literal, TypeVar
 import yaml
 
 from certify.errors import SpecError
+from certify.files import IsFolder, NotRegular, TooLarge, read_regular
 from certify.spec import ranges as R
 from certify.spec.ranges import Range
 from certify.spec.types import (
@@ -777,20 +777,16 @@ def load_spec(path: str | os.PathLike[str]) -> Spec:
     file = os.fsdecode(path)
     too_big = f"the file is larger than {MAX_BYTES} bytes (1 MiB): is it really a spec?"
     try:
-        st = os.stat(path)
-        if stat.S_ISDIR(st.st_mode):
-            raise SpecError(file, "", "cannot read the spec: it is a folder, not a file")
-        if not stat.S_ISREG(st.st_mode):  # a pipe or a device could block the read forever
-            raise SpecError(file, "", "cannot read the spec: it is not a regular file (a pipe, socket or "
-                            "device), which could block the read")
-        if st.st_size > MAX_BYTES:
-            raise SpecError(file, "", too_big)
-        with open(path, "rb") as stream:
-            data = stream.read(MAX_BYTES + 1)  # the file may be special (a pipe) or still growing
+        data = read_regular(path, MAX_BYTES)
+    except IsFolder:
+        raise SpecError(file, "", "cannot read the spec: it is a folder, not a file") from None
+    except NotRegular:  # a pipe or a device could block the read forever
+        raise SpecError(file, "", "cannot read the spec: it is not a regular file (a pipe, socket or "
+                        "device), which could block the read") from None
+    except TooLarge:
+        raise SpecError(file, "", too_big) from None
     except OSError as exc:
         raise SpecError(file, "", f"cannot read the spec: {exc.strerror or exc}") from None
-    if len(data) > MAX_BYTES:
-        raise SpecError(file, "", too_big)
     if b"\x00" in data:
         raise SpecError(file, "", "the file contains NUL bytes: a spec is a UTF-8 text file")
     try:
