@@ -3,9 +3,16 @@
 from __future__ import annotations
 
 import functools
+import signal
 from pathlib import Path
 
 import pytest
+
+# A suite started as a shell's background job (`pytest &`, nohup) inherits SIGINT ignored, and so would every
+# `certify` it starts (an ignored signal survives exec): the Ctrl-C tests would then test the shell, not the
+# tool. Restore Python's default so the suite behaves the same however it is started.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = sorted((ROOT / "problems").glob("*.yaml"))
