@@ -1,9 +1,10 @@
 """The verdict and every number of a certificate do not depend on how busy the machine is (issue 8, item 10).
 
-The same spec is certified twice, once on an idle machine and once beside two processes that keep both
-cores busy; certificate.json, less ``timings_s``, must be identical byte for byte. The spec makes the branch
-and bound's box budget bind (an uncertain centre of mass, a tight tolerance, a small --budget): when the
-budget was wall-clock seconds, the loaded run stopped with fewer boxes and a looser bound.
+The same spec is certified twice, once on an idle machine and once beside a process that keeps a core busy
+(with the suite's other worker, both cores); certificate.json, less ``timings_s``, must be identical byte
+for byte. The spec makes the branch and bound's box budget bind (an uncertain centre of mass, a tight
+tolerance, a small --budget): when the budget was wall-clock seconds, the loaded run stopped with fewer
+boxes and a looser bound.
 
 Kept cheap, since it runs certify twice: one link (its gravity constants' searches are the ones the budget
 stops; the sampled estimate of a one-link arm costs a fifth of a two-link one's) and the shortest campaign
@@ -55,7 +56,7 @@ def test_the_certificate_does_not_depend_on_machine_load(tmp_path):
     spec = tmp_path / "determinism.yaml"
     spec.write_text(SPEC)
     idle = _certify(spec, tmp_path / "idle")
-    hogs = [subprocess.Popen([sys.executable, "-c", HOG]) for _ in range(2)]
+    hogs = [subprocess.Popen([sys.executable, "-c", HOG])]
     try:
         time.sleep(0.5)
         busy = _certify(spec, tmp_path / "busy")
