@@ -48,6 +48,10 @@ def _num(rng: np.random.Generator, nominal: float, uncertain: bool, rel: float) 
     return f"{{nominal: {nominal:.4g}, range: [{min(lo, hi):.4g}, {max(lo, hi):.4g}]}}"
 
 
+# the default suite's arms: every kind the generator draws appears among them (the coverage test below)
+SEEDS = range(12)
+
+
 def random_spec_text(seed: int, max_vertices: int = 64) -> str:
     """A random arm as spec YAML; redrawn until its parameter vertex set is at most ``max_vertices``."""
     rng = np.random.default_rng(seed)
@@ -299,7 +303,7 @@ def test_the_difference_form_is_tighter_than_subtracting_enclosures():
     assert true <= ub <= 1.05 * true
 
 
-@pytest.mark.parametrize("seed", range(10))
+@pytest.mark.parametrize("seed", SEEDS)
 def test_rigorous_constants_enclose_a_dense_sample_without_the_floor(seed):
     _check(random_spec_text(seed), seed, boxes=192, count=20_000)
 
@@ -317,7 +321,7 @@ def test_the_random_arms_cover_what_they_claim():
     goal gravity (a test that cannot fail to cover its cases is no test)."""
     seen = {k: False for k in ("n1", "n2", "n3", "length", "com_x", "com_y", "mass", "inertia", "payload",
                                "gravity", "torque", "measured")}
-    for seed in range(10):
+    for seed in SEEDS:
         spec, arm, _, _ = _setup(random_spec_text(seed))
         b, n = arm.box, arm.n
         unc = set(b.uncertain.tolist())

@@ -1,13 +1,17 @@
-"""The parameter vertices of a planar arm (MATH.md section 2): a finite set spanning a box that contains the
+"""The parameter vertices of a planar arm (MATH.md section 2): a finite set whose convex hull contains the
 image of the parameter box in the space where the dynamics are affine.
 
 With exact link lengths the dynamics are linear in ``pi_i = (m, m cx, m cy, I + m |c|^2)`` per link
 (`certify.model.planar.regressor`), and G also in gravity g. Every constant is a norm or an extreme
 eigenvalue of such a linear (in g and pi separately) matrix, hence convex (lambda_min: concave) in each
-parameter group, so its extreme over the parameter box is attained at a vertex of a box containing the image
-of the parameter box: the vertices of (m, I) when the centre of mass is exact (the map is affine), of the
-interval hull of pi otherwise, times the ends of the payload mass and of g. The payload, a point mass mp at
-the tip, adds ``mp (1, l_n, 0, l_n^2)`` to the last link, with l_n's interval.
+parameter group, so its extreme over the parameter box is attained at a vertex of a polytope containing the
+image of the parameter box: the vertices of (m, I) when the centre of mass is exact (the map is affine). An
+uncertain centre of mass c enters as (m, m c, I + m |c|^2): with s standing for |c|^2, pi is affine in
+(c, s) for fixed m, so the polytope of `com_polytope` (containing the paraboloid s = |c|^2 over c's box,
+exact at its ends) times the ends of m and I contains every body of the box, and each of its vertices is a
+body or within (width / 2)^2 of one in s: never the inertia no body has that an interval hull of pi admits
+(MATH.md section 8.2), which made M indefinite and m1's lower bound negative. The payload, a point mass mp
+at the tip, adds ``mp (1, l_n, 0, l_n^2)`` to the last link, with l_n's interval; the ends of g multiply.
 
 Which number is which (MATH.md section 1): the vertices enclose the user's exact decimals outward (the true
 robot lies anywhere in ``[lo_exact, hi_exact]``); the nominal ``pi_k``, ``g_k`` are built from the doubles
@@ -50,6 +54,42 @@ def _ends(lo: Fraction, hi: Fraction) -> list[Fraction]:
     return [lo] if lo == hi else [lo, hi]
 
 
+def com_polytope(cx: tuple[Fraction, Fraction], cy: tuple[Fraction, Fraction]):
+    """Vertices ``(cx, cy, s)`` of a polytope containing ``{(c, |c|^2) : c in the box cx x cy}``, exact: the
+    polytope is the hull of ``lower + upper``, the vertices of its lower side (the tangents) and of its upper
+    side (the chords); a vertex on both sides is in both lists.
+
+    One coordinate uncertain: the triangle of the chord and the tangents at the ends, which meet at
+    ``((a + b) / 2, a b)``; two: the corners lifted to the tangent plane at the centre and to the chord plane
+    ``chord_x + chord_y`` (exact at the corners). ``|c|^2`` is convex, so it lies above every tangent and
+    below the chords."""
+    (ax, bx), (ay, by) = cx, cy
+    if ay == by:
+        ends = [(ax, ay, ax * ax + ay * ay), (bx, ay, bx * bx + ay * ay)]
+        return ends + [((ax + bx) / 2, ay, ax * bx + ay * ay)], ends
+    if ax == bx:
+        ends = [(ax, ay, ax * ax + ay * ay), (ax, by, ax * ax + by * by)]
+        return ends + [(ax, (ay + by) / 2, ax * ax + ay * by)], ends
+    x0, y0 = (ax + bx) / 2, (ay + by) / 2
+    corners = [(x, y) for x in (ax, bx) for y in (ay, by)]
+    upper = [(x, y, x * x + y * y) for x, y in corners]
+    lower = [(x, y, x0 * x0 + y0 * y0 + 2 * x0 * (x - x0) + 2 * y0 * (y - y0)) for x, y in corners]
+    return lower, upper
+
+
+def com_vertices(m, cx, cy, I) -> list[list[ival.Interval]]:
+    """The vertices of a link's pi = (m, m cx, m cy, I + m |c|^2) with an uncertain centre of mass: for each
+    end of m, the polytope of `com_polytope` with J = I + m s, its lower side at the smallest I and its upper
+    side at the largest (the sum of the polytope and I's segment along s); exact, then enclosed."""
+    lower, upper = com_polytope(cx, cy)
+    out = []
+    for mm in _ends(*m):
+        pts = [(x, y, I[0] + mm * s) for x, y, s in lower]
+        pts += [(x, y, I[1] + mm * s) for x, y, s in upper]
+        out += [[enclose(mm), enclose(mm * x), enclose(mm * y), enclose(j)] for x, y, j in dict.fromkeys(pts)]
+    return out
+
+
 def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
     """The vertex set of the module docstring, built from the exact decimal ends of the spec."""
     b, L, n = arm.box, arm.layout, arm.n
@@ -71,11 +111,8 @@ def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
                 for ii in _ends(*I):
                     em = enclose(mm)
                     cands.append([em, em * ecx, em * ecy, enclose(ii) + em * (ival.sqr(ecx) + ival.sqr(ecy))])
-        else:  # interval hull of pi over the box, then its corners
-            em, ecx, ecy, eI = (ival.Interval(*r) for r in (m, cx, cy, I))
-            hull = [em, em * ecx, em * ecy, eI + em * (ival.sqr(ecx) + ival.sqr(ecy))]
-            choices = [[h] if h.inf == h.sup else [enclose(h.inf), enclose(h.sup)] for h in hull]
-            cands = [list(c) for c in itertools.product(*choices)]
+        else:  # (c, |c|^2) over a polytope containing the paraboloid over the com box, times (m, I)
+            cands = com_vertices(m, cx, cy, I)
         groups.append(cands)
     payload = _ends(*rng(L.payload))
     grav = _ends(*rng(L.gravity))
