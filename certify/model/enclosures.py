@@ -14,8 +14,8 @@ Hence every quantity a constant takes the sup of (a norm, lambda_max; lambda_min
 each parameter group, attains its extreme over the box at a vertex: a constant is the extreme over the
 vertex axis of an enclosure computed per vertex. The nominal rows (subscript k) have one "vertex", theta_k.
 
-Shapes: M-like results ``(N, V, n, n)``; G-like ``(N, V, n)``; at K corner directions ``X`` (N, K, n) the
-Coriolis matrices are ``(N, V, K, n, n)`` with ``Vm(q, x)_kj = sum_i c_ijk x_i``. Units as in
+Shapes: M-like results ``(N, V, n, n)``; G-like ``(N, V_G, n)``; at K corner directions ``X`` (N, K, n) the
+Coriolis matrices are ``(N, V_Vm, K, n, n)`` with ``Vm(q, x)_kj = sum_i c_ijk x_i``. Units as in
 `certify.model.manipulator`.
 """
 
@@ -52,7 +52,8 @@ class Enclosures(Protocol):
     Attributes
     ----------
     n : joints; inertial_joints, gravity_joints : the joint box columns (see the module docstring)
-    vertex_count : V, the length of every per-vertex axis
+    vertex_count : V, the length of M's per-vertex axis; those of Vm and G are at most as long (vertices that
+        differ only where Vm or G do not look count once there), and the tight form's Vm vertices are Vm's
     method_note : what a constant's method string adds about these enclosures ("" when nothing)
     """
 

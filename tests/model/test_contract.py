@@ -220,10 +220,11 @@ def test_interval_face_encloses_the_float_face(name, seed):
     Vu = enc.Vm_u_at(enc.Vm_u_coefficients(mlo, mhi), X)
     Vk = enc.Vm_k_at(enc.Vm_k_coefficients(mlo, mhi), X)
     Gu, dGu, Gk = enc.G_u(glo, ghi), enc.dG_u(glo, ghi), enc.G_k(glo, ghi)
-    V = enc.vertex_count
+    V = enc.vertex_count  # M's vertex axis; Vm's and G's may be shorter (vertices they cannot tell apart)
+    Vv, Vg = Vu.shape[1], Gu.shape[1]
     assert M.shape == Mu.shape == (N, V, n, n) and Mk.shape == (N, 1, n, n)
-    assert Vu.shape == (N, V, K, n, n) and Vk.shape == (N, 1, K, n, n)
-    assert Gu.shape == (N, V, n) and dGu.shape == (N, V, n, n) and Gk.shape == (N, 1, n)
+    assert Vu.shape == (N, Vv, K, n, n) and Vk.shape == (N, 1, K, n, n) and 1 <= Vv <= V
+    assert Gu.shape == (N, Vg, n) and dGu.shape == (N, Vg, n, n) and Gk.shape == (N, 1, n) and 1 <= Vg <= V
     tight = enc.tight_forms()
     lam = tight.lambda_min_lower(mlo, mhi) if tight is not None else None
     for r in range(N):
@@ -239,7 +240,7 @@ def test_interval_face_encloses_the_float_face(name, seed):
                 lam_min = np.linalg.eigvalsh(arm.M(q, th))[0]
                 assert lam[r].min() <= lam_min * (1 + 1e-9) + 1e-12, "tight lambda_min"
                 x = X[r, 0]
-                ub = tight.Vm_u_norm_upper(mlo, mhi, np.full(V, r), np.arange(V), np.tile(x, (V, 1))).max()
+                ub = tight.Vm_u_norm_upper(mlo, mhi, np.full(Vv, r), np.arange(Vv), np.tile(x, (Vv, 1))).max()
                 assert np.linalg.norm(arm.Vm(q, x, th) - arm.Vm(q, x, tk), 2) <= ub * (1 + 1e-9) + 1e-12
             q = _inside(rng, n, enc.gravity_joints, glo[r], ghi[r])
             _in_hull(arm.G(q, th) - arm.G(q, tk), Gu[r], "G_u")

@@ -6,8 +6,11 @@ Joint angles enter in relative-angle form (`certify.model.planar.regressor`), so
 nothing per box. Exact lengths l_1..l_(n-1) (the regressor's Y never sees l_n, which enters pi through the
 payload): an unknown part is ``Y(q, l) (pi_v - pi_k)``. Uncertain ones (MATH.md section 8.1): it is
 ``Y(q, l) (pi_v - pi_k) + (Y(q, l) - Y(q, l_k)) pi_k``, the second term from `certify.model.planar.lengths`;
-for fixed q and l it is still affine in pi, so the vertex argument holds unchanged. Lengths are not split:
-the bounds are looser than for exact lengths.
+for fixed q and l it is still affine in pi. And it is affine in each l_a and s_a = l_a^2 jointly (M's only
+squares are ``m_i l_a^2``), so the extremes are at the vertices of a triangle of (l_a, s_a) per length
+(`certify.model.planar.vertices.length_vertices`): each such vertex is a point of exact lengths (plus, at the
+triangle's third vertex, a shift of M by ``(s_a - l_a^2) sum_(i > a) m_i``), evaluated as the exact-length
+path is, tight forms included, and joined to the parameter vertices (length vertex major).
 
 An exact length is the decimal the user wrote (SPEC.md section 1), and the controller runs the double
 nearest to it: where the two differ (0.35, not 0.5), the unknown part keeps a term ``(Y(q, l) - Y(q, l_k))
@@ -79,6 +82,43 @@ def _arr(nested, shape: tuple) -> ival.Interval:
     return ival.Interval(np.transpose(lo, perm), np.transpose(hi, perm))
 
 
+def _cat(parts: list[ival.Interval]) -> ival.Interval:
+    """Intervals joined along the vertex axis (axis 1)."""
+    if len(parts) == 1:
+        return parts[0]
+    return ival.Interval(np.concatenate([np.asarray(p.inf) for p in parts], axis=1),
+                         np.concatenate([np.asarray(p.sup) for p in parts], axis=1))
+
+
+def _distinct(w: ival.Interval, upto: int | None = None) -> ival.Interval:
+    """The vertices (rows of w (V, ...)) that differ in their first ``upto`` entries of the last axis (all
+    when None), in their original order."""
+    lo, hi = w.inf[..., :upto], w.sup[..., :upto]
+    key = np.concatenate([lo.reshape(len(lo), -1), hi.reshape(len(hi), -1)], axis=1)
+    _, first = np.unique(key, axis=0, return_index=True)
+    keep = np.sort(first)
+    return ival.Interval(w.inf[keep], w.sup[keep])
+
+
+def square_shift(shift, pi: ival.Interval, n: int) -> ival.Interval:
+    """What a length vertex adds to M(q; pi_v) (V, n, n): ``sum_a shift_a sum_(i > a) m_i`` on the entries
+    (k, l) with ``max(k, l) <= a`` (the coefficient of l_a^2 in M, `certify.model.planar.regressor`)."""
+    V = pi.shape[0]
+    lo, hi = np.zeros((V, n, n)), np.zeros((V, n, n))
+    acc = ival.Interval(lo, hi)
+    for a in range(n - 1):
+        if shift[a] == 0:
+            continue
+        heavier = None
+        for i in range(a + 1, n):
+            heavier = pi[:, i, 0] if heavier is None else heavier + pi[:, i, 0]
+        term = heavier * enclose(shift[a])  # (V,)
+        mask = np.zeros((n, n))
+        mask[: a + 1, : a + 1] = 1.0
+        acc = acc + term[:, None, None] * ival.Interval(mask, mask)
+    return acc
+
+
 def combine(Y: ival.Interval, w: ival.Interval) -> ival.Interval:
     """``sum_{i,p} w[v, i, p] Y[N, i, p, ...]`` -> (N, V, ...)."""
     n_links, n_p = Y.shape[1], Y.shape[2]
@@ -144,7 +184,9 @@ class IntervalArm:
         pv = self.pv
         self.dpi = pv.pi - pv.pi_k[None]  # (V, n, 4): pi_v - pi_k
         # G uses g * (m, hx, hy): w_v = g_v pi_v - g_k pi_k
-        self.dgpi = pv.g[:, None, None] * pv.pi[:, :, :3] - pv.g_k * pv.pi_k[None, :, :3]
+        self.dgpi = _distinct(pv.g[:, None, None] * pv.pi[:, :, :3] - pv.g_k * pv.pi_k[None, :, :3])
+        # Vm and G never see J: their vertices are the distinct (m, hx, hy) (the same extremes, fewer rows)
+        self.dpi_vm = _distinct(self.dpi, upto=3)
         self.gpi_k = pv.g_k * pv.pi_k[None, :, :3]
         # the controller's kinematics: nominal lengths (exact doubles)
         b, lay = arm.box, arm.layout
@@ -164,6 +206,18 @@ class IntervalArm:
         # those are exact
         self.lengths_exact = all(exact[:-1])
         self._ulp = self._ulp_terms() if self.lengths_exact and not all(same[:-1]) else None
+        # uncertain lengths in Y: at the vertices of (l_a, l_a^2) (`vertices.length_vertices`), each a point
+        # (exact, enclosed) with its change from the controller's lengths and its shift of M (vertex-major)
+        self.length_vertices = pv.length_vertices
+        self._lv_diff = []
+        self._lv_shift = []
+        for lv in self.length_vertices:
+            vals = [enclose(x) for x in lv.lengths]
+            self._lv_diff.append([Diff(v, k, v - k) for v, k in zip(vals, self.lengths_k, strict=True)])
+            self._lv_shift.append(square_shift(lv.square_shift, pv.pi, self.n))
+        # Vm and G have no l_a^2: their extremes over a triangle of (l_a, s_a) are at the ends of l_a
+        self._lv_ends = [d for d, lv in zip(self._lv_diff, self.length_vertices, strict=True)
+                         if not any(lv.square_shift)]
         self._tight: TrigForms | None = None
 
     def _ulp_terms(self) -> dict[str, ival.Interval]:
@@ -200,11 +254,14 @@ class IntervalArm:
     # --- the face's attributes ------------------------------------------------------------------------
     @property
     def vertex_count(self) -> int:
-        return int(self.pv.pi.shape[0])
+        """The vertices of M's axis (Vm's and G's have no more)."""
+        return int(self.pv.pi.shape[0]) * max(1, len(self.length_vertices))
 
     @property
     def method_note(self) -> str:
-        return "" if self.lengths_exact else "; uncertain lengths enclosed, not split"
+        if self.lengths_exact:
+            return ""
+        return f"; uncertain lengths at the {len(self.length_vertices)} vertices of (l, l^2)"
 
     # --- regressors (coefficients of pi), any joint dims ----------------------------------------------
     def _lengths(self, kinematic: list[ival.Interval] | None) -> list[ival.Interval]:
@@ -238,14 +295,37 @@ class IntervalArm:
         cs, ss = absolute_tables(q, IV)
         return _arr(dG_coefficients(cs, ss, self._lengths(kinematic), IV), (N,))  # (N, n, 3, n, n)
 
-    def _diff(self, coefficients, tables, N: int) -> tuple[ival.Interval, ival.Interval]:
-        """``Y(q, l)`` and an enclosure of ``Y(q, l) - Y(q, l_k)`` over the lengths' box, as `_arr` arrays."""
-        Y = coefficients(*diff_tables(list(tables)), self.lengths_diff, DIFF)
+    def _diff(self, coefficients, tables, N: int, lengths=None) -> tuple[ival.Interval, ival.Interval]:
+        """``Y(q, l)`` and an enclosure of ``Y(q, l) - Y(q, l_k)``, as `_arr` arrays, at ``lengths`` (`Diff`
+        entries; default the lengths' whole box)."""
+        Y = coefficients(*diff_tables(list(tables)), lengths or self.lengths_diff, DIFF)
         return _arr(part(Y, "v"), (N,)), _arr(part(Y, "d"), (N,))
+
+    def _at_length_vertices(self, coefficients, tables, N: int, weights: ival.Interval,
+                            weights_k: ival.Interval, shift: bool) -> ival.Interval:
+        """``Y(q, l_v) weights + (Y(q, l_v) - Y(q, l_k)) weights_k`` joined vertex-major, (N, V, ...): at
+        every length vertex plus its shift of M when ``shift`` (M), else at the lengths' ends (Vm, G)."""
+        parts = []
+        if shift:
+            for lv, sh in zip(self._lv_diff, self._lv_shift, strict=True):
+                Y, dY = self._diff(coefficients, tables, N, lv)
+                parts.append(combine(Y, weights) + combine(dY, weights_k) + sh[None])
+        else:
+            for lv in self._lv_ends:
+                Y, dY = self._diff(coefficients, tables, N, lv)
+                parts.append(combine(Y, weights) + combine(dY, weights_k))
+        return _cat(parts)
 
     # --- the interval face (`certify.model.enclosures.Enclosures`) ----------------------------------------
     def M(self, qlo, qhi) -> ival.Interval:
         """``M(q; pi_v)`` (N, V, n, n) over boxes of the inertial joints."""
+        if self.length_vertices:
+            C, S = angle_tables(q_list(qlo, qhi, self._inertial, self.n), IV)
+            parts = []
+            for lv, sh in zip(self._lv_diff, self._lv_shift, strict=True):
+                Y = _arr(M_coefficients(C, S, [d.v for d in lv], IV), (len(qlo),))
+                parts.append(combine(Y, self.pv.pi) + sh[None])
+            return _cat(parts)
         return combine(self.M_Y(qlo, qhi, self._inertial), self.pv.pi)
 
     def M_u(self, qlo, qhi) -> ival.Interval:
@@ -255,6 +335,9 @@ class IntervalArm:
             Mu = combine(self.M_Y(qlo, qhi, dims), self.dpi)
             return Mu if self._ulp is None else Mu + self._ulp["M"]
         q = q_list(qlo, qhi, dims, self.n)
+        if self.length_vertices:
+            return self._at_length_vertices(M_coefficients, angle_tables(q, IV), len(qlo), self.dpi,
+                                            self.pi_k, shift=True)
         Y, dY = self._diff(M_coefficients, angle_tables(q, IV), len(qlo))
         return combine(Y, self.dpi) + combine(dY, self.pi_k)
 
@@ -265,12 +348,21 @@ class IntervalArm:
         if self.lengths_exact:
             return self.Vm_Y(qlo, qhi, dims), None if self._ulp is None else self._ulp["c"]
         q = q_list(qlo, qhi, dims, self.n)
-        dY, ddY = self._diff(dM_coefficients, angle_tables(q, IV), len(qlo))
+        tables = angle_tables(q, IV)
+        if self.length_vertices:
+            out = []
+            for lv in self._lv_ends:
+                dY, ddY = self._diff(dM_coefficients, tables, len(qlo), lv)
+                out.append((christoffel(dY), christoffel(ddY)))
+            return out
+        dY, ddY = self._diff(dM_coefficients, tables, len(qlo))
         return christoffel(dY), christoffel(ddY)  # linear in dM: the difference's symbols are its own
 
-    def Vm_u_at(self, c: tuple[ival.Interval, ival.Interval | None], X: np.ndarray) -> ival.Interval:
+    def Vm_u_at(self, c, X: np.ndarray) -> ival.Interval:
         """``Vm_u(q, x_j)`` at corner directions X (N, K, n): (N, V, K, n, n)."""
-        A = vm_at(c[0], self.dpi, X)
+        if isinstance(c, list):  # one pair per length vertex, vertex-major
+            return _cat([vm_at(ct, self.dpi_vm, X) + vm_at(cd, self.pi_k, X) for ct, cd in c])
+        A = vm_at(c[0], self.dpi_vm, X)
         return A if c[1] is None else A + vm_at(c[1], self.pi_k, X)
 
     def G_u(self, qlo, qhi) -> ival.Interval:
@@ -280,6 +372,9 @@ class IntervalArm:
             Gu = combine(self.G_Y(qlo, qhi, dims), self.dgpi)
             return Gu if self._ulp is None else Gu + self._ulp["G"]
         q = q_list(qlo, qhi, dims, self.n)
+        if self.length_vertices:
+            return self._at_length_vertices(G_coefficients, absolute_tables(q, IV), len(qlo), self.dgpi,
+                                            self.gpi_k, shift=False)
         Y, dY = self._diff(G_coefficients, absolute_tables(q, IV), len(qlo))
         return combine(Y, self.dgpi) + combine(dY, self.gpi_k)
 
@@ -290,6 +385,9 @@ class IntervalArm:
             dGu = combine(self.dG_Y(qlo, qhi, dims), self.dgpi)
             return dGu if self._ulp is None else dGu + self._ulp["dG"]
         q = q_list(qlo, qhi, dims, self.n)
+        if self.length_vertices:
+            return self._at_length_vertices(dG_coefficients, absolute_tables(q, IV), len(qlo), self.dgpi,
+                                            self.gpi_k, shift=False)
         Y, dY = self._diff(dG_coefficients, absolute_tables(q, IV), len(qlo))
         return combine(Y, self.dgpi) + combine(dY, self.gpi_k)
 
@@ -309,9 +407,9 @@ class IntervalArm:
         return combine(self.G_Y(qlo, qhi, self._gravity, kinematic=self.lengths_k), self.gpi_k)
 
     def tight_forms(self) -> TrigForms | None:
-        """The trigonometric forms (`certify.model.planar.trig`) when Y's lengths are exact and n > 1, built
-        on the first call."""
-        if not (self.lengths_exact and self.n > 1):
+        """The trigonometric forms (`certify.model.planar.trig`) when n > 1 and Y's lengths are exact or at
+        their vertices, built on the first call."""
+        if not ((self.lengths_exact or self.length_vertices) and self.n > 1):
             return None
         if self._tight is None:
             from .trig import TrigForms

@@ -31,7 +31,7 @@ class TrigForms:
         self.dims = list(ia.inertial_joints)
         self.ulp_vm_norm = ia.ulp_vm_norm
         self.M = TrigBasisM(ia)
-        self.Vm = TrigBasisVmNorm(ia, ia.dpi)
+        self.Vm = TrigBasisVmNorm(ia, ia.dpi_vm)
 
     def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray) -> np.ndarray:
         """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V), kg m^2."""
@@ -70,18 +70,21 @@ class TrigBasisM:
         n = self.n = ia.n
         C, S, LF, self.pairs, nb = _linear_form_tables(n)
         self.nb = nb
-        Y = M_coefficients(C, S, list(ia.pv.lengths), LF)  # Y[i][p][k][l]: Interval (nb,)
-        lo = np.array([[[[Y[i][p][k][l].inf for l in range(n)] for k in range(n)] for p in range(4)]
-                       for i in range(n)])
-        hi = np.array([[[[Y[i][p][k][l].sup for l in range(n)] for k in range(n)] for p in range(4)]
-                       for i in range(n)])
-        K = ival.Interval(lo, hi)  # (link, p, k, l, nb)
         pi = ia.pv.pi  # (V, link, p)
-        acc = None
-        for i in range(n):
-            for p in range(4):
-                term = K[None, i, p] * pi[:, i, p][:, None, None, None]
-                acc = term if acc is None else acc + term
+        blocks = []
+        for lengths, shift in _length_points(ia):
+            Y = M_coefficients(C, S, lengths, LF)  # Y[i][p][k][l]: Interval (nb,)
+            K = _table(Y, (n, 4, n, n))  # (link, p, k, l, nb)
+            acc = None
+            for i in range(n):
+                for p in range(4):
+                    term = K[None, i, p] * pi[:, i, p][:, None, None, None]
+                    acc = term if acc is None else acc + term
+            if shift is not None:  # the length vertex's shift of M, on the constant basis function
+                e0 = np.eye(1, nb, 0)[0]
+                acc = acc + shift[..., None] * ival.Interval(e0, e0)
+            blocks.append(acc)
+        acc = _cat0(blocks)
         self.K = acc  # (V, k, l, nb)
 
     def basis(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
@@ -130,6 +133,47 @@ class TrigBasisM:
         tight = np.where(best > 0, (point(np.maximum(best, 0.0)) / point(smax2)).inf, -np.inf)
         return tight
 
+
+
+def _length_points(ia: IntervalArm):
+    """The lengths the regressor is evaluated at, with each one's shift of M (None: no shift): the lengths'
+    intervals when they are exact, else each length vertex (`certify.model.planar.vertices.length_vertices`)
+    as a point."""
+    if not ia.length_vertices:
+        return [(list(ia.pv.lengths), None)]
+    return [([d.v for d in lv], sh) for lv, sh in zip(ia._lv_diff, ia._lv_shift, strict=True)]
+
+
+def _table(nested, shape: tuple) -> ival.Interval:
+    """Nested lists (of the given shape) of intervals (nb,) as one Interval (*shape, nb)."""
+    flat_lo, flat_hi = [], []
+
+    def walk(x, depth):
+        if depth == len(shape):
+            flat_lo.append(np.asarray(x.inf, float))
+            flat_hi.append(np.asarray(x.sup, float))
+            return
+        for e in x:
+            walk(e, depth + 1)
+
+    walk(nested, 0)
+    return ival.Interval(np.stack(flat_lo).reshape(*shape, -1), np.stack(flat_hi).reshape(*shape, -1))
+
+
+def _weigh(c: ival.Interval, w: ival.Interval) -> ival.Interval:
+    """``sum_(link, p) c[link, p] w[v, link, p]`` for c (link, p, nb, i, j, k): (V, nb, i, j, k)."""
+    acc = None
+    for li in range(c.shape[0]):
+        for p in range(4):
+            term = c[None, li, p] * w[:, li, p][:, None, None, None, None]
+            acc = term if acc is None else acc + term
+    return acc
+
+
+def _cat0(blocks: list[ival.Interval]) -> ival.Interval:
+    if len(blocks) == 1:
+        return blocks[0]
+    return ival.Interval(np.concatenate([b.inf for b in blocks]), np.concatenate([b.sup for b in blocks]))
 
 
 def _trig_basis(pairs, n: int, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
@@ -182,19 +226,23 @@ class TrigBasisVmNorm:
         n = self.n = ia.n
         C, S, LF, self.pairs, nb = _linear_form_tables(n)
         self.nb = nb
-        dY = dM_coefficients(C, S, list(ia.pv.lengths), LF)  # dY[i][p][j][k][l]: (nb,)
-        lo = np.array([[[[[dY[i][p][j][k][l].inf for l in range(n)] for k in range(n)] for j in range(n)]
-                         for p in range(4)] for i in range(n)])
-        hi = np.array([[[[[dY[i][p][j][k][l].sup for l in range(n)] for k in range(n)] for j in range(n)]
-                         for p in range(4)] for i in range(n)])
-        # (link, p, nb, i, j, k)
-        c = christoffel(ival.Interval(np.moveaxis(lo, -1, 2), np.moveaxis(hi, -1, 2)))
-        acc = None
-        for li in range(n):
-            for p in range(4):
-                term = c[None, li, p] * weights[:, li, p][:, None, None, None, None]
-                acc = term if acc is None else acc + term
+        blocks = []
+        if ia.length_vertices:  # Vm_u = Vm(l_v; pi_v) - Vm(l_k; pi_k): linear forms at both lengths
+            c_k = self._christoffel(C, S, ia.lengths_k, LF)
+            for lv in ia._lv_ends:  # Vm has no l_a^2: the ends of the lengths, as in `IntervalArm.Vm_u_at`
+                c_v = self._christoffel(C, S, [d.v for d in lv], LF)
+                blocks.append(_weigh(c_v, weights) + _weigh(c_v - c_k, ia.pi_k))
+        else:
+            blocks.append(_weigh(self._christoffel(C, S, list(ia.pv.lengths), LF), weights))
+        acc = _cat0(blocks)
         self.c = acc  # (V, nb, i, j, k)
+
+    def _christoffel(self, C, S, lengths, LF) -> ival.Interval:
+        """The Christoffel coefficients as linear forms, (link, p, nb, i, j, k)."""
+        n = self.n
+        dY = dM_coefficients(C, S, list(lengths), LF)  # dY[i][p][j][k][l]: (nb,)
+        t = _table(dY, (n, 4, n, n, n))  # (link, p, j, k, l, nb)
+        return christoffel(ival.Interval(np.moveaxis(t.inf, -1, 2), np.moveaxis(t.sup, -1, 2)))
 
     def derivative_maps(self, dims: list[int]) -> list[np.ndarray]:
         """``D_j`` (nb x nb, entries 0/+-1) with ``d b / d q_j = D_j b``: d C_ab = -S_ab, d S_ab = C_ab when

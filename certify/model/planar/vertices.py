@@ -40,7 +40,8 @@ __all__ = ["ParameterVertices", "parameter_vertices"]
 class ParameterVertices:
     """Vertices of a box containing the parameters' image: ``pi (V, n, 4)`` and ``g (V,)`` as intervals
     (each a point up to the outward rounding of a decimal), and the nominal ``pi_k (n, 4)``, ``g_k``;
-    ``lengths`` the true lengths' intervals (m) and whether they are all exact."""
+    ``lengths`` the true lengths' intervals (m) and whether they are all exact; ``length_vertices`` the
+    vertices of the lengths the regressor Y sees (`length_vertices`), empty when those are exact."""
 
     pi: ival.Interval
     g: ival.Interval
@@ -48,6 +49,44 @@ class ParameterVertices:
     g_k: ival.Interval
     lengths: list[ival.Interval]
     lengths_exact: bool
+    length_vertices: list[LengthVertex]
+
+
+@dataclass(frozen=True)
+class LengthVertex:
+    """One vertex of the lengths Y sees: ``lengths`` (exact, m) and ``square_shift`` per link, the amount
+    by which the vertex's s_a (standing for l_a^2) differs from ``lengths[a]^2`` (0 at an end of a range)."""
+
+    lengths: tuple[Fraction, ...]
+    square_shift: tuple[Fraction, ...]
+
+
+def line_triangle(lo: Fraction, hi: Fraction) -> list[tuple[Fraction, Fraction]]:
+    """Vertices ``(x, s)`` of the triangle containing ``{(x, x^2) : lo <= x <= hi}``: the ends, and where the
+    tangents at the ends meet, ``((lo + hi) / 2, lo hi)`` (x^2 is convex: above its tangents, below the
+    chord)."""
+    if lo == hi:
+        return [(lo, lo * lo)]
+    return [(lo, lo * lo), (hi, hi * hi), ((lo + hi) / 2, lo * hi)]
+
+
+def length_vertices(lengths: list[tuple[Fraction, Fraction]]) -> list[LengthVertex]:
+    """The vertices of the lengths l_1..l_(n-1) that the regressor sees (MATH.md section 8.2).
+
+    M, Vm and G are affine in each l_a and in s_a = l_a^2 jointly (M's only squares are ``m_i l_a^2``; Vm
+    and G have none), with every other parameter fixed: so with (l_a, s_a) over `line_triangle` per length,
+    every constant's extreme is at a product of the triangles' vertices. Empty when those lengths are
+    exact (the regressor then sees the lengths themselves)."""
+    seen = lengths[:-1]
+    if all(lo == hi for lo, hi in seen):
+        return []
+    last = lengths[-1][0]  # Y never sees l_n (it enters pi, through the payload)
+    out = []
+    for combo in itertools.product(*(line_triangle(lo, hi) for lo, hi in seen)):
+        ls = tuple(x for x, _ in combo) + (last,)
+        shift = tuple(s - x * x for x, s in combo) + (Fraction(0),)
+        out.append(LengthVertex(ls, shift))
+    return out
 
 
 def _ends(lo: Fraction, hi: Fraction) -> list[Fraction]:
@@ -114,17 +153,21 @@ def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
         else:  # (c, |c|^2) over a polytope containing the paraboloid over the com box, times (m, I)
             cands = com_vertices(m, cx, cy, I)
         groups.append(cands)
-    payload = _ends(*rng(L.payload))
     grav = _ends(*rng(L.gravity))
     zero = enclose(0.0)
     pis, gs = [], []
     ln = lengths[-1]
+    ln_range = rng(idx(L.length, n - 1))
+    if ln_range[0] == ln_range[1]:  # mp (1, l_n, 0, l_n^2) at the ends of mp
+        payload = [(emp, emp * ln, emp * ival.sqr(ln)) for emp in map(enclose, _ends(*rng(L.payload)))]
+    else:  # affine in mp and in (l_n, s = l_n^2): the ends of mp times the triangle of (l_n, s)
+        exact = dict.fromkeys((mp, mp * x, mp * sq) for mp in _ends(*rng(L.payload)) for x, sq in
+                              line_triangle(*ln_range))
+        payload = [tuple(enclose(v) for v in t) for t in exact]
     for combo in itertools.product(*groups):
-        for mp in payload:
-            emp = enclose(mp)
+        for emp, ehp, ejp in payload:
             links = [list(c) for c in combo]
-            links[-1] = [links[-1][0] + emp, links[-1][1] + emp * ln, links[-1][2] + zero,
-                         links[-1][3] + emp * ival.sqr(ln)]
+            links[-1] = [links[-1][0] + emp, links[-1][1] + ehp, links[-1][2] + zero, links[-1][3] + ejp]
             for g in grav:
                 pis.append(links)
                 gs.append(enclose(g))
@@ -144,4 +187,5 @@ def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
     pk[-1] = [pk[-1][0] + emp, pk[-1][1] + emp * lk, pk[-1][2], pk[-1][3] + emp * ival.sqr(lk)]
     pi_k = ival.Interval(np.array([[float(x.inf) for x in r] for r in pk]),
                          np.array([[float(x.sup) for x in r] for r in pk]))
-    return ParameterVertices(pi, g, pi_k, enclose(th[L.gravity]), lengths, exact_len)
+    seen = [rng(idx(L.length, i)) for i in range(n)]
+    return ParameterVertices(pi, g, pi_k, enclose(th[L.gravity]), lengths, exact_len, length_vertices(seen))
