@@ -59,13 +59,24 @@ def _safe(b) -> np.ndarray:
     return np.where(np.isnan(b), np.inf, b)
 
 
+def _columns(live: np.ndarray) -> np.ndarray:
+    """Each row's live vertex indices (N, W), W the most any row has, padded by repeating a live one (a
+    repeat changes no maximum)."""
+    counts = live.sum(axis=1)
+    W = int(counts.max())
+    order = np.argsort(~live, axis=1, kind="stable")[:, :W]  # live indices first, in order
+    pad = np.arange(W)[None, :] >= counts[:, None]
+    return np.where(pad, order[:, :1], order)
+
+
 def maximize_bound(
-    evaluate: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    evaluate: Callable[..., np.ndarray],
     lo: np.ndarray,
     hi: np.ndarray,
     tags: np.ndarray,
     sampled: float,
     *,
+    vertices: int | None = None,
     tol: float = 0.01,
     abs_tol: float = 1e-12,
     batch: int = 256,
@@ -79,9 +90,16 @@ def maximize_bound(
 
     Parameters
     ----------
-    evaluate : ``(lo (N, d), hi (N, d), tags (N,)) -> (N,)`` upper bounds of f over each box
+    evaluate : ``(lo (N, d), hi (N, d), tags (N,)) -> (N,)`` upper bounds of f over each box; with
+        ``vertices``, ``(lo, hi, tags, columns (N, W)) -> (N, W)``: f is a maximum over a vertex axis of that
+        length, and each box is evaluated at the vertices still live on it (``columns``, its own)
     lo, hi : (N0, d) starting boxes; tags : (N0,) integers carried to children (e.g. a cube face)
     sampled : the best value of f seen (a lower bound of the sup)
+    vertices : the length of f's vertex axis, or None (no axis). A vertex whose bound on a box is at most
+        ``sampled`` is dropped from the box's descendants: the sup is at least ``sampled``, so that vertex
+        cannot carry the result there (its bound is kept in the result, which is then what evaluating every
+        vertex everywhere gives whenever that exceeds ``sampled``), and a large vertex set costs only where
+        its vertices matter
     max_boxes : the budget: boxes evaluated, the starting ones included (the last batch is cut to fit it)
     max_seconds : safety cap on wall-clock time (``stopped == "time cap"`` when it fires)
     floor : raise InternalError when the bound comes out below ``sampled`` (tests switch it off)
@@ -91,13 +109,30 @@ def maximize_bound(
     t0 = time.perf_counter()
     lo, hi = np.atleast_2d(np.asarray(lo, float)), np.atleast_2d(np.asarray(hi, float))
     tags = np.asarray(tags, int)
+    V = 1 if vertices is None else int(vertices)
+
+    def ev(lo_, hi_, tags_, live_):
+        """Per-vertex bounds (N, V): -inf off the live vertices, NaN (undefined) as +inf."""
+        if vertices is None:
+            out = _safe(evaluate(lo_, hi_, tags_))[:, None]
+        else:
+            cols = _columns(live_)
+            got = _safe(evaluate(lo_, hi_, tags_, cols))
+            out = np.full(live_.shape, -np.inf)
+            np.put_along_axis(out, cols, got, axis=1)
+        return np.where(live_, out, -np.inf)
+
     target = sampled + tol * abs(sampled) + abs_tol
     span = np.where(hi.max(axis=0) > lo.min(axis=0), hi.max(axis=0) - lo.min(axis=0), 1.0)
-    bounds = _safe(evaluate(lo, hi, tags))
+    live = np.ones((len(lo), V), bool)
+    per = ev(lo, hi, tags, live)
+    bounds = per.max(axis=1)
     boxes = len(lo)
     settled = float(np.max(bounds[bounds <= target], initial=-np.inf))
     keep = bounds > target
-    lo, hi, tags, bounds = lo[keep], hi[keep], tags[keep], bounds[keep]
+    live = per > sampled  # a vertex at most sampled on a box cannot carry the sup there: dropped below it
+    settled = max(settled, float(np.max(per[keep][~live[keep]], initial=-np.inf)))
+    lo, hi, tags, bounds, live = lo[keep], hi[keep], tags[keep], bounds[keep], live[keep]
     d = lo.shape[1]
     last = t0
     stopped = "tolerance"
@@ -123,16 +158,22 @@ def maximize_bound(
         ahi[np.arange(k), dim] = mid
         blo[np.arange(k), dim] = mid
         clo, chi, ctag = np.vstack([alo, blo]), np.vstack([ahi, bhi]), np.concatenate([ptag, ptag])
+        clive = np.vstack([live[pick], live[pick]])
+        cper = ev(clo, chi, ctag, clive)
         # a parent's bound holds on each half too: keep the smaller (evaluations need not be monotone in the
         # box, e.g. where a tighter form is applied only to some boxes)
-        cb = np.minimum(_safe(evaluate(clo, chi, ctag)), np.concatenate([bounds[pick], bounds[pick]]))
+        cb = np.minimum(cper.max(axis=1), np.concatenate([bounds[pick], bounds[pick]]))
         boxes += len(clo)
         settled = max(settled, float(np.max(cb[cb <= target], initial=-np.inf)))
-        live = cb > target
-        lo = np.vstack([lo[rest], clo[live]])
-        hi = np.vstack([hi[rest], chi[live]])
-        tags = np.concatenate([tags[rest], ctag[live]])
-        bounds = np.concatenate([bounds[rest], cb[live]])
+        alive = cb > target
+        cnew = cper > sampled
+        dropped = clive & ~cnew & alive[:, None]
+        settled = max(settled, float(np.max(np.minimum(cper, cb[:, None])[dropped], initial=-np.inf)))
+        lo = np.vstack([lo[rest], clo[alive]])
+        hi = np.vstack([hi[rest], chi[alive]])
+        tags = np.concatenate([tags[rest], ctag[alive]])
+        bounds = np.concatenate([bounds[rest], cb[alive]])
+        live = np.vstack([live[rest], cnew[alive]])
         now = time.perf_counter()
         if report is not None and now - last >= report_every:
             last = now

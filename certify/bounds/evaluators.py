@@ -1,8 +1,9 @@
 """What each rigorous constant's search evaluates on a batch of boxes (MATH.md section 2).
 
-Each function returns ``evaluate(lo, hi, tags) -> (N,)``: bounds valid over each box ``[lo[r], hi[r]]``, the
-extreme over every parameter vertex already taken (`certify.model.enclosures`: the quantities are convex in
-each parameter group, so the vertices carry the extremes). Boxes are over the joints the quantity depends
+Each function returns a `PerVertex` evaluation ``(lo, hi, tags, columns) -> (N, W)``: bounds valid over each
+box ``[lo[r], hi[r]]`` at each of its vertices ``columns[r]`` (`certify.model.enclosures`: the quantities are
+convex in each parameter group, so the vertices carry the extremes, and the branch and bound takes the
+extreme over the vertices still live on a box). Boxes are over the joints the quantity depends
 on (``Enclosures.inertial_joints`` for M and Vm, ``gravity_joints`` for G), followed for c_u and c'_u by a
 cube-face direction patch (`certify.bounds.directions`, tags = the faces). Written against the interval
 face only.
@@ -20,7 +21,8 @@ from .directions import corner_norm_lower, face_corners, jensen, matvec
 from .verified import lambda_bounds, norm_upper, point, sym_norm_upper, vector_norm_upper
 
 __all__ = [
-    "Evaluate", "absmax", "flat_max", "m1_lower", "m2_upper", "m3_upper", "c_u_upper", "c_u_prime_upper",
+    "Evaluate", "PerVertex", "absmax", "flat_max", "m1_lower", "m2_upper", "m3_upper", "c_u_upper",
+    "c_u_prime_upper",
     "goal_box", "g_u_upper", "L_g_upper",
 ]
 
@@ -37,82 +39,98 @@ def flat_max(x: np.ndarray) -> np.ndarray:
     return x.reshape(len(x), -1).max(axis=1)
 
 
+class PerVertex:
+    """An evaluation over a vertex axis of ``vertices`` entries: ``(lo, hi, tags, columns (N, W)) -> (N, W)``
+    bounds at each box's own vertices (`certify.bounds.branch_and_bound.maximize_bound` drops, box by box, the
+    vertices that cannot carry the sup); without columns, at every vertex, (N, V)."""
+
+    def __init__(self, fn: Callable, vertices: int):
+        self.fn, self.vertices = fn, int(vertices)
+
+    def __call__(self, lo, hi, tags, columns=None) -> np.ndarray:
+        if columns is None:
+            columns = np.broadcast_to(np.arange(self.vertices), (len(lo), self.vertices))
+        return self.fn(lo, hi, tags, np.asarray(columns))
+
+
 # ---- inertia: m1 = inf lambda_min(M), m2 = sup lambda_max(M), m3 = sup ||M_u|| ---------------------------
 
 
-def m1_lower(enc: Enclosures, tight: TightForms | None) -> Evaluate:
+def m1_lower(enc: Enclosures, tight: TightForms | None) -> PerVertex:
     """Lower bounds of lambda_min(M): Weyl's around the verified midpoint spectrum, or the tight form's."""
 
-    def evaluate(lo, hi, _t):  # m1 = inf lambda_min(M(q, theta)), MATH.md section 2
-        weyl = lambda_bounds(enc.M(lo, hi))[0]  # (N, V)
-        best = weyl if tight is None else np.maximum(weyl, tight.lambda_min_lower(lo, hi))
-        return best.min(axis=1)
+    def evaluate(lo, hi, _t, v):  # m1 = inf lambda_min(M(q, theta)), MATH.md section 2
+        weyl = lambda_bounds(enc.M(lo, hi, v))[0]  # (N, W)
+        return weyl if tight is None else np.maximum(weyl, tight.lambda_min_lower(lo, hi, v))
 
-    return evaluate
-
-
-def m2_upper(enc: Enclosures) -> Evaluate:
-    return lambda lo, hi, _t: flat_max(lambda_bounds(enc.M(lo, hi))[1])  # m2 = sup lambda_max(M); section 2
+    return PerVertex(evaluate, enc.vertex_counts["M"])
 
 
-def m3_upper(enc: Enclosures) -> Evaluate:
-    return lambda lo, hi, _t: flat_max(sym_norm_upper(enc.M_u(lo, hi)))  # m3 = sup ||M - M_k||; section 2
+def m2_upper(enc: Enclosures) -> PerVertex:  # m2 = sup lambda_max(M); section 2
+    return PerVertex(lambda lo, hi, _t, v: lambda_bounds(enc.M(lo, hi, v))[1], enc.vertex_counts["M"])
+
+
+def m3_upper(enc: Enclosures) -> PerVertex:  # m3 = sup ||M - M_k||; section 2
+    return PerVertex(lambda lo, hi, _t, v: sym_norm_upper(enc.M_u(lo, hi, v)), enc.vertex_counts["M"])
 
 
 # ---- Coriolis: c_u = sup ||Vm_u(q, v)||, c'_u = sup ||Vm_u(q, v) v|| over unit v ---------------------------
 
 
-def _vm_u_at_corners(enc: Enclosures, lo, hi, faces):
-    """Vm_u at the corner directions of each box's face patch (N, V, K, n, n), the corners X (N, K, n) and
-    the scale s >= 1/min ||x|| (N,); the first ``len(enc.inertial_joints)`` columns are joint angles."""
+def _vm_u_at_corners(enc: Enclosures, lo, hi, faces, v):
+    """Vm_u at the corner directions of each box's face patch (N, W, K, n, n) at the vertices v (N, W), the
+    corners X (N, K, n) and the scale s >= 1/min ||x|| (N,); the first ``len(enc.inertial_joints)`` columns
+    are joint angles."""
     nq = len(enc.inertial_joints)
     c = enc.Vm_u_coefficients(lo[:, :nq], hi[:, :nq])
     X, s = face_corners(lo[:, nq:], hi[:, nq:], faces, enc.n)
-    return enc.Vm_u_at(c, X), X, s
+    return enc.Vm_u_at(c, X, v), X, s
 
 
-def c_u_upper(enc: Enclosures, tight: TightForms | None) -> Evaluate:
+def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
     """On a face patch, v = x/||x|| with x = sum_j lam_j x_j: by convexity and 1-homogeneity
     ||Vm_u(v)|| <= (sum_j lam_j ||x_j|| / ||x||) max_j ||Vm_u(x_j)|| / ||x_j||, and the Jensen gap of the
     norm bounds the ratio by 1 + diam^2 / (2 min ||x||^2): second order in the patch size, where the plain
-    scale s (1 / min ||x||) is first order away from the face centre."""
+    scale s (1 / min ||x||) is first order away from the face centre. Per vertex, the smaller of the two."""
     nq = len(enc.inertial_joints)
 
-    def evaluate(lo, hi, t):
-        A, X, s = _vm_u_at_corners(enc, lo, hi, t)
-        f = norm_upper(A)  # (N, V, K)
+    def evaluate(lo, hi, t, v):
+        A, X, s = _vm_u_at_corners(enc, lo, hi, t, v)
+        f = norm_upper(A)  # (N, W, K)
         xl = corner_norm_lower(X)  # (N, K)
         if tight is not None:
             # the tight bound only where the cheap one exceeds the best midpoint value of the box: elsewhere
             # the entry cannot be the box's maximum
             approx = np.linalg.norm((A.inf + A.sup) / 2, 2, axis=(-2, -1)) / xl[:, None, :]
             top = (f / xl[:, None, :]) > approx.reshape(len(f), -1).max(axis=1)[:, None, None]
-            idx = np.nonzero(top)  # (box, vertex, corner) triples
+            idx = np.nonzero(top)  # (box, vertex slot, corner) triples
             if len(idx[0]):
                 f = f.copy()
-                f[idx] = np.minimum(f[idx], tight.Vm_u_norm_upper(lo[:, :nq], hi[:, :nq], idx[0], idx[1],
-                                                                  X[idx[0], idx[2]]))
-        ratio = (point(f) / point(xl)[:, None, :]).sup  # (N, V, K): f(x_j) / ||x_j||
-        tight_bound = (point(flat_max(ratio)) * point(jensen(lo[:, nq:], hi[:, nq:]))).sup
-        return np.minimum(tight_bound, (point(flat_max(f)) * point(s)).sup)
+                f[idx] = np.minimum(f[idx], tight.Vm_u_norm_upper(lo[:, :nq], hi[:, :nq], idx[0],
+                                                                  v[idx[0], idx[1]], X[idx[0], idx[2]]))
+        ratio = (point(f) / point(xl)[:, None, :]).sup.max(axis=2)  # (N, W): max_j f(x_j) / ||x_j||
+        tight_bound = (point(ratio) * point(jensen(lo[:, nq:], hi[:, nq:]))[:, None]).sup
+        return np.minimum(tight_bound, (point(f.max(axis=2)) * point(s)[:, None]).sup)
 
-    return evaluate
+    return PerVertex(evaluate, enc.vertex_counts["Vm"])
 
 
-def c_u_prime_upper(enc: Enclosures) -> Evaluate:
+def c_u_prime_upper(enc: Enclosures) -> PerVertex:
     """||Vm_u(v) v|| <= max_{j,k} ||Vm_u(x_j) x_k|| / (||x_j|| ||x_k||) times the squared Jensen factor
     (separate convexity in each argument, 2-homogeneity), or the plain s^2 bound if smaller."""
     nq = len(enc.inertial_joints)
 
-    def evaluate(lo, hi, t):
-        A, X, s = _vm_u_at_corners(enc, lo, hi, t)
-        h = vector_norm_upper(matvec(A, X))  # (N, V, Kj, Kk)
+    def evaluate(lo, hi, t, v):
+        A, X, s = _vm_u_at_corners(enc, lo, hi, t, v)
+        h = vector_norm_upper(matvec(A, X))  # (N, W, Kj, Kk)
         xl = corner_norm_lower(X)  # (N, K)
         ratio = (point(h) / (point(xl)[:, None, :, None] * point(xl)[:, None, None, :])).sup
-        tight_bound = (point(flat_max(ratio)) * ival.sqr(point(jensen(lo[:, nq:], hi[:, nq:])))).sup
-        return np.minimum(tight_bound, (point(flat_max(h)) * ival.sqr(point(s))).sup)
+        ratio = ratio.reshape(len(h), h.shape[1], -1).max(axis=2)  # (N, W)
+        tight_bound = (point(ratio) * ival.sqr(point(jensen(lo[:, nq:], hi[:, nq:])))[:, None]).sup
+        hmax = h.reshape(len(h), h.shape[1], -1).max(axis=2)
+        return np.minimum(tight_bound, (point(hmax) * ival.sqr(point(s))[:, None]).sup)
 
-    return evaluate
+    return PerVertex(evaluate, enc.vertex_counts["Vm"])
 
 
 # ---- gravity: g_u = sup ||G_u||, L_g = sup ||dG_u/dq|| ----------------------------------------------------
@@ -124,19 +142,19 @@ def goal_box(enc: Enclosures, goal: np.ndarray, N: int) -> np.ndarray:
     return np.broadcast_to(g[None, :], (N, len(g)))
 
 
-def g_u_upper(enc: Enclosures, goal: np.ndarray | None) -> Evaluate:
+def g_u_upper(enc: Enclosures, goal: np.ndarray | None) -> PerVertex:
     """Upper bounds of ``||G_u(q)||``; with ``goal`` (its gravity measured: the controller adds
     ``G(goal) - G_k(goal)``, MATH.md section 4) of ``||G_u(q) - G_u(goal)||``."""
 
-    def evaluate(lo, hi, _t):
-        Gv = enc.G_u(lo, hi)  # (N, V, n)
+    def evaluate(lo, hi, _t, v):
+        Gv = enc.G_u(lo, hi, v)  # (N, W, n)
         if goal is not None:
             at = goal_box(enc, goal, len(lo))
-            Gv = Gv - enc.G_u(at, at)
-        return flat_max(vector_norm_upper([Gv[..., k] for k in range(enc.n)]))
+            Gv = Gv - enc.G_u(at, at, v)
+        return vector_norm_upper([Gv[..., k] for k in range(enc.n)])
 
-    return evaluate
+    return PerVertex(evaluate, enc.vertex_counts["G"])
 
 
-def L_g_upper(enc: Enclosures) -> Evaluate:
-    return lambda lo, hi, _t: flat_max(sym_norm_upper(enc.dG_u(lo, hi)))  # L_g = sup ||dG_u/dq||; section 4
+def L_g_upper(enc: Enclosures) -> PerVertex:  # L_g = sup ||dG_u/dq||; section 4
+    return PerVertex(lambda lo, hi, _t, v: sym_norm_upper(enc.dG_u(lo, hi, v)), enc.vertex_counts["G"])

@@ -107,9 +107,10 @@ class Job:
                 self.progress(Event("rigorous",
                                     f"boxes of {self.name}: gap {gap:.3g} % after {seconds:.0f} s "
                                     f"(target {st.tol * 100:.3g} %)", boxes, st.max_boxes))
-        with ForkedEvaluate(lambda lo, hi, t: self.sign * self.evaluate(lo, hi, t), st.workers) as f:
+        sign, evaluate = self.sign, self.evaluate
+        with ForkedEvaluate(lambda *a: sign * evaluate(*a), st.workers) as f:
             res = maximize_bound(
-                f, self.lo, self.hi, self.tags, self.sign * s0,
+                f, self.lo, self.hi, self.tags, self.sign * s0, vertices=getattr(evaluate, "vertices", None),
                 tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
                 floor=st.floor, report=report,
             )
@@ -124,7 +125,7 @@ class ForkedEvaluate:
 
     def __init__(self, evaluate: Callable, workers: int):
         self.evaluate, self.workers = evaluate, workers
-        self.forked = Forked(lambda lo, hi, tags: np.asarray(evaluate(lo, hi, tags), float), workers)
+        self.forked = Forked(lambda *a: np.asarray(evaluate(*a), float), workers)
 
     @property
     def pool(self):
@@ -137,11 +138,13 @@ class ForkedEvaluate:
     def __exit__(self, *exc) -> None:
         self.forked.__exit__(*exc)
 
-    def __call__(self, lo: np.ndarray, hi: np.ndarray, tags: np.ndarray) -> np.ndarray:
+    def __call__(self, lo: np.ndarray, hi: np.ndarray, tags: np.ndarray, *rows: np.ndarray) -> np.ndarray:
+        """``evaluate(lo, hi, tags, *rows)``; ``rows`` are further arrays split by row with the boxes (a
+        per-vertex search's columns)."""
         if self.workers <= 1 or len(lo) < 2 * self.MIN_ROWS or not can_fork():
-            return self.evaluate(lo, hi, tags)
+            return self.evaluate(lo, hi, tags, *rows)
         parts = np.array_split(np.arange(len(lo)), self.workers)
-        return np.concatenate(self.forked.map((lo[i], hi[i], tags[i]) for i in parts))
+        return np.concatenate(self.forked.map((lo[i], hi[i], tags[i], *(r[i] for r in rows)) for i in parts))
 
 
 def at_a_point(name: str, value: float, sampled: Bound, how: str, floor: bool) -> Bound:

@@ -14,6 +14,11 @@ Hence every quantity a constant takes the sup of (a norm, lambda_max; lambda_min
 each parameter group, attains its extreme over the box at a vertex: a constant is the extreme over the
 vertex axis of an enclosure computed per vertex. The nominal rows (subscript k) have one "vertex", theta_k.
 
+Every per-vertex method also takes ``vertices`` (N, W), integer indices into its quantity's vertex axis
+(each box its own, repeats allowed): it then returns those entries only, ``(N, W, ...)``, the same numbers
+as the full axis holds there. The branch and bound evaluates a box at the vertices still live on it
+(`certify.bounds.branch_and_bound`), so a large vertex set costs only where its vertices matter.
+
 Shapes: M-like results ``(N, V, n, n)``; G-like ``(N, V_G, n)``; at K corner directions ``X`` (N, K, n) the
 Coriolis matrices are ``(N, V_Vm, K, n, n)`` with ``Vm(q, x)_kj = sum_i c_ijk x_i``. Units as in
 `certify.model.manipulator`.
@@ -33,8 +38,10 @@ __all__ = ["Enclosures", "TightForms"]
 class TightForms(Protocol):
     """Structure-specific bounds tighter than the generic enclosures on small boxes (optional)."""
 
-    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray) -> np.ndarray:
-        """Lower bounds of lambda_min(M(q; vertex v)) over each box, kg m^2: (N, V)."""
+    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None
+                         ) -> np.ndarray:
+        """Lower bounds of lambda_min(M(q; vertex v)) over each box, kg m^2: (N, V), or (N, W) at
+        ``vertices`` of M's axis."""
         ...
 
     def Vm_u_norm_upper(
@@ -54,6 +61,7 @@ class Enclosures(Protocol):
     n : joints; inertial_joints, gravity_joints : the joint box columns (see the module docstring)
     vertex_count : V, the length of M's per-vertex axis; those of Vm and G are at most as long (vertices that
         differ only where Vm or G do not look count once there), and the tight form's Vm vertices are Vm's
+    vertex_counts : each axis's length, ``{"M": ..., "Vm": ..., "G": ...}`` (G's serves dG too)
     method_note : what a constant's method string adds about these enclosures ("" when nothing)
     """
 
@@ -70,14 +78,17 @@ class Enclosures(Protocol):
     def vertex_count(self) -> int: ...
 
     @property
+    def vertex_counts(self) -> dict[str, int]: ...
+
+    @property
     def method_note(self) -> str: ...
 
     # the true inertia and the unknown parts, per vertex
-    def M(self, qlo: np.ndarray, qhi: np.ndarray) -> ival.Interval:
+    def M(self, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None) -> ival.Interval:
         """``M(q; vertex v)``, (N, V, n, n)."""
         ...
 
-    def M_u(self, qlo: np.ndarray, qhi: np.ndarray) -> ival.Interval:
+    def M_u(self, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None) -> ival.Interval:
         """``M(q; vertex v) - M_k(q)``, (N, V, n, n)."""
         ...
 
@@ -85,15 +96,15 @@ class Enclosures(Protocol):
         """The Christoffel coefficients of Vm_u over each box (opaque: `Vm_u_at` contracts them)."""
         ...
 
-    def Vm_u_at(self, coefficients: Any, X: np.ndarray) -> ival.Interval:
+    def Vm_u_at(self, coefficients: Any, X: np.ndarray, vertices: np.ndarray | None = None) -> ival.Interval:
         """``Vm_u(q, x_j)`` at point directions X (N, K, n): (N, V, K, n, n)."""
         ...
 
-    def G_u(self, qlo: np.ndarray, qhi: np.ndarray) -> ival.Interval:
+    def G_u(self, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None) -> ival.Interval:
         """``G(q; vertex v) - G_k(q)``, (N, V, n); a point q is the box ``qlo = qhi = q``."""
         ...
 
-    def dG_u(self, qlo: np.ndarray, qhi: np.ndarray) -> ival.Interval:
+    def dG_u(self, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None) -> ival.Interval:
         """``dG/dq (q; vertex v) - dG_k/dq (q)``, (N, V, n, n)."""
         ...
 

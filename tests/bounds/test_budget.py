@@ -58,8 +58,8 @@ def test_one_or_two_worker_processes_give_bit_identical_constants(name, boxes, m
     forked = []
     call = ForkedEvaluate.__call__
 
-    def spy(self, lo, hi, tags):
-        out = call(self, lo, hi, tags)
+    def spy(self, lo, hi, tags, *rows):
+        out = call(self, lo, hi, tags, *rows)
         forked.append(self.pool is not None)
         return out
 

@@ -319,3 +319,36 @@ def test_own_pinocchio_model_agrees_on_the_shipped_problems(path):
     rng = np.random.default_rng(7)
     for th in (arm.box.nominal, arm.box.lo, arm.box.hi):
         _against_pinocchio(arm, th, rng, 3, path.stem)
+
+
+@pytest.mark.parametrize(("name", "seed"), CASES, ids=IDS)
+def test_each_box_at_its_own_vertices_is_the_full_axis_there(name, seed):
+    """``vertices=`` (each box its own columns, repeats allowed) returns the very entries of the full vertex
+    axis: what the branch and bound evaluates once it has dropped vertices from a box."""
+    enc = _arm(name, seed).enclosures()
+    rng = np.random.default_rng(300 + seed)
+    n, N, K = enc.n, 5, 2
+    mlo, mhi = _boxes(rng, enc.inertial_joints, N)
+    glo, ghi = _boxes(rng, enc.gravity_joints, N)
+    X = rng.normal(size=(N, K, n))
+    counts = enc.vertex_counts
+    assert counts["M"] == enc.vertex_count and counts["Vm"] <= counts["M"] and counts["G"] <= counts["M"]
+    rows = np.arange(N)[:, None]
+    c = enc.Vm_u_coefficients(mlo, mhi)
+    tight = enc.tight_forms()
+    for key, full, part in [
+        ("M", lambda: enc.M(mlo, mhi), lambda v: enc.M(mlo, mhi, v)),
+        ("M", lambda: enc.M_u(mlo, mhi), lambda v: enc.M_u(mlo, mhi, v)),
+        ("Vm", lambda: enc.Vm_u_at(c, X), lambda v: enc.Vm_u_at(c, X, v)),
+        ("G", lambda: enc.G_u(glo, ghi), lambda v: enc.G_u(glo, ghi, v)),
+        ("G", lambda: enc.dG_u(glo, ghi), lambda v: enc.dG_u(glo, ghi, v)),
+    ]:
+        cols = rng.integers(0, counts[key], size=(N, 3))
+        whole, some = full(), part(cols)
+        assert whole.shape[1] == counts[key]
+        np.testing.assert_array_equal(some.inf, whole.inf[rows, cols])
+        np.testing.assert_array_equal(some.sup, whole.sup[rows, cols])
+    if tight is not None:
+        cols = rng.integers(0, counts["M"], size=(N, 3))
+        np.testing.assert_allclose(tight.lambda_min_lower(mlo, mhi, cols),
+                                   tight.lambda_min_lower(mlo, mhi)[rows, cols], rtol=1e-12, atol=1e-15)

@@ -132,6 +132,53 @@ def combine(Y: ival.Interval, w: ival.Interval) -> ival.Interval:
     return acc
 
 
+def _stack(parts: list[ival.Interval]) -> ival.Interval:
+    lo = np.stack([np.asarray(p.inf) for p in parts])
+    return ival.Interval(lo, np.stack([np.asarray(p.sup) for p in parts]))
+
+
+def combine_sel(Y: ival.Interval, w: ival.Interval) -> ival.Interval:
+    """``sum_{i,p} w[N, W, i, p] Y[N, W or 1, i, p, ...]`` -> (N, W, ...): each box its own vertices."""
+    n_links, n_p = Y.shape[2], Y.shape[3]
+    extra = Y.shape[4:]
+    acc = None
+    for i in range(n_links):
+        for p in range(n_p):
+            term = Y[:, :, i, p] * w[:, :, i, p][(slice(None), slice(None)) + (None,) * len(extra)]
+            acc = term if acc is None else acc + term
+    return acc
+
+
+def _assemble(Ys, adds, w, shifts, vertices, full=combine, sel=combine_sel) -> ival.Interval:
+    """One quantity over its vertex axis, block-major: block b (a length vertex; one block with exact
+    lengths) contributes ``full(Ys[b], w) + adds[b] + shifts[b]`` for every row of w (adds (N, 1, ...) do not
+    depend on the vertex, shifts (Vw, ...) do; either may be None). With ``vertices`` (N, W), only those
+    entries of the axis, each box its own: the same numbers, (N, W, ...)."""
+    if vertices is None:
+        parts = []
+        for b, Y in enumerate(Ys):
+            x = full(Y, w)
+            if adds is not None:
+                x = x + adds[b]
+            if shifts is not None:
+                x = x + shifts[b][None]
+            parts.append(x)
+        return _cat(parts)
+    vertices = np.asarray(vertices)
+    block, j = np.divmod(vertices, w.shape[0])
+    rows = np.arange(len(vertices))[:, None]
+    if len(Ys) == 1:
+        Ysel = ival.Interval(np.asarray(Ys[0].inf)[:, None], np.asarray(Ys[0].sup)[:, None])
+    else:
+        Ysel = _stack(Ys)[block, rows]
+    x = sel(Ysel, w[j])
+    if adds is not None:
+        x = x + _stack(adds)[block, rows, 0]
+    if shifts is not None:
+        x = x + _stack(shifts)[block, j]
+    return x
+
+
 def christoffel(dY: ival.Interval) -> ival.Interval:
     """From ``dY[..., j, k, l]`` (d/dq_j of entry (k, l)): ``c[..., i, j, k]`` (MATH.md section 1)."""
     n = dY.shape[-1]
@@ -163,6 +210,19 @@ def vm_at(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
         term = cv[:, :, None] * xi[:, None, :, None, None]  # (N, V, K, j, k)
         acc = term if acc is None else acc + term
     # transpose (j, k) -> (k, j)
+    return ival.Interval(np.swapaxes(acc.inf, -1, -2), np.swapaxes(acc.sup, -1, -2))
+
+
+def vm_at_sel(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
+    """`vm_at` with each box its own vertices: c (N, W or 1, link, p, i, j, k), w (N, W, link, p) ->
+    (N, W, corners, k, j)."""
+    n = c.shape[4]
+    acc = None
+    for i in range(n):
+        xi = point(X[:, :, i])  # (N, K)
+        cv = combine_sel(c[:, :, :, :, i], w)  # (N, W, j, k)
+        term = cv[:, :, None] * xi[:, None, :, None, None]
+        acc = term if acc is None else acc + term
     return ival.Interval(np.swapaxes(acc.inf, -1, -2), np.swapaxes(acc.sup, -1, -2))
 
 
@@ -295,101 +355,91 @@ class IntervalArm:
         cs, ss = absolute_tables(q, IV)
         return _arr(dG_coefficients(cs, ss, self._lengths(kinematic), IV), (N,))  # (N, n, 3, n, n)
 
-    def _diff(self, coefficients, tables, N: int, lengths=None) -> tuple[ival.Interval, ival.Interval]:
+    def _diff(self, coefficients, tables, N: int, lengths) -> tuple[ival.Interval, ival.Interval]:
         """``Y(q, l)`` and an enclosure of ``Y(q, l) - Y(q, l_k)``, as `_arr` arrays, at ``lengths`` (`Diff`
-        entries; default the lengths' whole box)."""
-        Y = coefficients(*diff_tables(list(tables)), lengths or self.lengths_diff, DIFF)
+        entries)."""
+        Y = coefficients(*diff_tables(list(tables)), lengths, DIFF)
         return _arr(part(Y, "v"), (N,)), _arr(part(Y, "d"), (N,))
 
-    def _at_length_vertices(self, coefficients, tables, N: int, weights: ival.Interval,
-                            weights_k: ival.Interval, shift: bool) -> ival.Interval:
-        """``Y(q, l_v) weights + (Y(q, l_v) - Y(q, l_k)) weights_k`` joined vertex-major, (N, V, ...): at
-        every length vertex plus its shift of M when ``shift`` (M), else at the lengths' ends (Vm, G)."""
-        parts = []
-        if shift:
-            for lv, sh in zip(self._lv_diff, self._lv_shift, strict=True):
-                Y, dY = self._diff(coefficients, tables, N, lv)
-                parts.append(combine(Y, weights) + combine(dY, weights_k) + sh[None])
-        else:
-            for lv in self._lv_ends:
-                Y, dY = self._diff(coefficients, tables, N, lv)
-                parts.append(combine(Y, weights) + combine(dY, weights_k))
-        return _cat(parts)
+    def _blocks(self, coefficients, tables, N: int, weights_k: ival.Interval, every: bool):
+        """Per length vertex (vertex-major; every one when ``every`` (M), else the lengths' ends (Vm, G)):
+        ``Y(q, l_v)`` and ``(Y(q, l_v) - Y(q, l_k))`` combined with ``weights_k``, (N, 1, ...)."""
+        Ys, adds = [], []
+        for lv in self._lv_diff if every else self._lv_ends:
+            Y, dY = self._diff(coefficients, tables, N, lv)
+            Ys.append(Y)
+            adds.append(combine(dY, weights_k))
+        return Ys, adds
 
     # --- the interval face (`certify.model.enclosures.Enclosures`) ----------------------------------------
-    def M(self, qlo, qhi) -> ival.Interval:
-        """``M(q; pi_v)`` (N, V, n, n) over boxes of the inertial joints."""
+    def M(self, qlo, qhi, vertices=None) -> ival.Interval:
+        """``M(q; pi_v)`` (N, V, n, n) over boxes of the inertial joints; at ``vertices`` (N, W) of M's vertex
+        axis (each box its own) when given, (N, W, n, n)."""
         if self.length_vertices:
             C, S = angle_tables(q_list(qlo, qhi, self._inertial, self.n), IV)
-            parts = []
-            for lv, sh in zip(self._lv_diff, self._lv_shift, strict=True):
-                Y = _arr(M_coefficients(C, S, [d.v for d in lv], IV), (len(qlo),))
-                parts.append(combine(Y, self.pv.pi) + sh[None])
-            return _cat(parts)
-        return combine(self.M_Y(qlo, qhi, self._inertial), self.pv.pi)
+            Ys = [_arr(M_coefficients(C, S, [d.v for d in lv], IV), (len(qlo),)) for lv in self._lv_diff]
+            return _assemble(Ys, None, self.pv.pi, self._lv_shift, vertices)
+        return _assemble([self.M_Y(qlo, qhi, self._inertial)], None, self.pv.pi, None, vertices)
 
-    def M_u(self, qlo, qhi) -> ival.Interval:
-        """``M(q, theta_v) - M_k(q)`` (N, V, n, n)."""
+    def M_u(self, qlo, qhi, vertices=None) -> ival.Interval:
+        """``M(q, theta_v) - M_k(q)`` (N, V, n, n), or at ``vertices`` (N, W) as `M`."""
         dims = self._inertial
         if self.lengths_exact:
-            Mu = combine(self.M_Y(qlo, qhi, dims), self.dpi)
+            Mu = _assemble([self.M_Y(qlo, qhi, dims)], None, self.dpi, None, vertices)
             return Mu if self._ulp is None else Mu + self._ulp["M"]
-        q = q_list(qlo, qhi, dims, self.n)
-        if self.length_vertices:
-            return self._at_length_vertices(M_coefficients, angle_tables(q, IV), len(qlo), self.dpi,
-                                            self.pi_k, shift=True)
-        Y, dY = self._diff(M_coefficients, angle_tables(q, IV), len(qlo))
-        return combine(Y, self.dpi) + combine(dY, self.pi_k)
+        tables = angle_tables(q_list(qlo, qhi, dims, self.n), IV)
+        Ys, adds = self._blocks(M_coefficients, tables, len(qlo), self.pi_k, every=True)
+        return _assemble(Ys, adds, self.dpi, self._lv_shift, vertices)
 
-    def Vm_u_coefficients(self, qlo, qhi) -> tuple[ival.Interval, ival.Interval | None]:
-        """Christoffel coefficients of the true lengths and of their change from l_k (None when exact):
-        `Vm_u_at` combines them."""
+    def Vm_u_coefficients(self, qlo, qhi):
+        """Christoffel coefficients (opaque, for `Vm_u_at`): with exact lengths those of the true lengths and
+        the one-ulp term (None without one); else per end vertex of the lengths, those of ``Y(q, l_v)`` and
+        of ``Y(q, l_v) - Y(q, l_k)`` (linear in dM: the difference's symbols are its own)."""
         dims = self._inertial
         if self.lengths_exact:
             return self.Vm_Y(qlo, qhi, dims), None if self._ulp is None else self._ulp["c"]
-        q = q_list(qlo, qhi, dims, self.n)
-        tables = angle_tables(q, IV)
-        if self.length_vertices:
-            out = []
-            for lv in self._lv_ends:
-                dY, ddY = self._diff(dM_coefficients, tables, len(qlo), lv)
-                out.append((christoffel(dY), christoffel(ddY)))
-            return out
-        dY, ddY = self._diff(dM_coefficients, tables, len(qlo))
-        return christoffel(dY), christoffel(ddY)  # linear in dM: the difference's symbols are its own
+        tables = angle_tables(q_list(qlo, qhi, dims, self.n), IV)
+        out = []
+        for lv in self._lv_ends:
+            dY, ddY = self._diff(dM_coefficients, tables, len(qlo), lv)
+            out.append((christoffel(dY), christoffel(ddY)))
+        return out
 
-    def Vm_u_at(self, c, X: np.ndarray) -> ival.Interval:
-        """``Vm_u(q, x_j)`` at corner directions X (N, K, n): (N, V, K, n, n)."""
-        if isinstance(c, list):  # one pair per length vertex, vertex-major
-            return _cat([vm_at(ct, self.dpi_vm, X) + vm_at(cd, self.pi_k, X) for ct, cd in c])
-        A = vm_at(c[0], self.dpi_vm, X)
+    def Vm_u_at(self, c, X: np.ndarray, vertices=None) -> ival.Interval:
+        """``Vm_u(q, x_j)`` at corner directions X (N, K, n): (N, V, K, n, n), or at ``vertices`` (N, W) of
+        Vm's vertex axis, (N, W, K, n, n)."""
+        full = lambda cc, w: vm_at(cc, w, X)  # noqa: E731
+        sel = lambda cc, w: vm_at_sel(cc, w, X)  # noqa: E731
+        if isinstance(c, list):  # one pair per end vertex of the lengths, vertex-major
+            adds = [vm_at(cd, self.pi_k, X) for _, cd in c]
+            return _assemble([ct for ct, _ in c], adds, self.dpi_vm, None, vertices, full, sel)
+        A = _assemble([c[0]], None, self.dpi_vm, None, vertices, full, sel)
         return A if c[1] is None else A + vm_at(c[1], self.pi_k, X)
 
-    def G_u(self, qlo, qhi) -> ival.Interval:
-        """``G(q, theta_v) - G_k(q)`` (N, V, n) over boxes of the gravity joints."""
-        dims = self._gravity
-        if self.lengths_exact:
-            Gu = combine(self.G_Y(qlo, qhi, dims), self.dgpi)
-            return Gu if self._ulp is None else Gu + self._ulp["G"]
-        q = q_list(qlo, qhi, dims, self.n)
-        if self.length_vertices:
-            return self._at_length_vertices(G_coefficients, absolute_tables(q, IV), len(qlo), self.dgpi,
-                                            self.gpi_k, shift=False)
-        Y, dY = self._diff(G_coefficients, absolute_tables(q, IV), len(qlo))
-        return combine(Y, self.dgpi) + combine(dY, self.gpi_k)
+    def G_u(self, qlo, qhi, vertices=None) -> ival.Interval:
+        """``G(q, theta_v) - G_k(q)`` (N, V, n) over boxes of the gravity joints, or at ``vertices`` (N, W) of
+        G's vertex axis."""
+        return self._gravity_part(G_coefficients, self.G_Y, "G", qlo, qhi, vertices)
 
-    def dG_u(self, qlo, qhi) -> ival.Interval:
-        """``dG/dq (q, theta_v) - dG_k/dq (q)`` (N, V, n, n)."""
+    def dG_u(self, qlo, qhi, vertices=None) -> ival.Interval:
+        """``dG/dq (q, theta_v) - dG_k/dq (q)`` (N, V, n, n), or at ``vertices`` as `G_u`."""
+        return self._gravity_part(dG_coefficients, self.dG_Y, "dG", qlo, qhi, vertices)
+
+    def _gravity_part(self, coefficients, exact_Y, ulp: str, qlo, qhi, vertices) -> ival.Interval:
         dims = self._gravity
         if self.lengths_exact:
-            dGu = combine(self.dG_Y(qlo, qhi, dims), self.dgpi)
-            return dGu if self._ulp is None else dGu + self._ulp["dG"]
-        q = q_list(qlo, qhi, dims, self.n)
-        if self.length_vertices:
-            return self._at_length_vertices(dG_coefficients, absolute_tables(q, IV), len(qlo), self.dgpi,
-                                            self.gpi_k, shift=False)
-        Y, dY = self._diff(dG_coefficients, absolute_tables(q, IV), len(qlo))
-        return combine(Y, self.dgpi) + combine(dY, self.gpi_k)
+            x = _assemble([exact_Y(qlo, qhi, dims)], None, self.dgpi, None, vertices)
+            return x if self._ulp is None else x + self._ulp[ulp]
+        tables = absolute_tables(q_list(qlo, qhi, dims, self.n), IV)
+        Ys, adds = self._blocks(coefficients, tables, len(qlo), self.gpi_k, every=False)
+        return _assemble(Ys, adds, self.dgpi, None, vertices)
+
+    @property
+    def vertex_counts(self) -> dict[str, int]:
+        """The length of each quantity's vertex axis: M (and M_u), Vm, G (and dG)."""
+        lam, ends = max(1, len(self._lv_diff)), max(1, len(self._lv_ends))
+        return {"M": self.pv.pi.shape[0] * lam, "Vm": self.dpi_vm.shape[0] * ends,
+                "G": self.dgpi.shape[0] * ends}
 
     def M_k(self, qlo, qhi) -> ival.Interval:
         """``M(q, theta_k)`` (N, 1, n, n): the controller's lengths and pi_k."""

@@ -33,9 +33,11 @@ class TrigForms:
         self.M = TrigBasisM(ia)
         self.Vm = TrigBasisVmNorm(ia, ia.dpi_vm)
 
-    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray) -> np.ndarray:
-        """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V), kg m^2."""
-        return self.M.lambda_min_lower(qlo, qhi, self.dims)
+    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None
+                         ) -> np.ndarray:
+        """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V), kg m^2; at
+        ``vertices`` (N, W) of M's vertex axis when given, (N, W)."""
+        return self.M.lambda_min_lower(qlo, qhi, self.dims, vertices)
 
     def Vm_u_norm_upper(
         self, qlo: np.ndarray, qhi: np.ndarray, box: np.ndarray, vertex: np.ndarray, x: np.ndarray
@@ -90,13 +92,16 @@ class TrigBasisM:
     def basis(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
         return _trig_basis(self.pairs, self.n, qlo, qhi, dims)
 
-    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> np.ndarray:
-        """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V)."""
+    def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int],
+                         vertices: np.ndarray | None = None) -> np.ndarray:
+        """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V); at ``vertices``
+        (N, W) when given, (N, W)."""
         n, nb = self.n, self.nb
         bq = self.basis(qlo, qhi, dims)  # nb intervals (N,)
         bm = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (N, nb) approximate midpoint values
-        Kmid = (self.K.inf + self.K.sup) / 2  # (V, k, l, nb)
-        Mmid = np.einsum("nb,vklb->nvkl", bm, Kmid)
+        K = self.K[None] if vertices is None else self.K[np.asarray(vertices)]  # (1 or N, V or W, k, l, nb)
+        Kmid = (K.inf + K.sup) / 2
+        Mmid = np.einsum("nb,nvklb->nvkl", bm, np.broadcast_to(Kmid, (len(bm),) + Kmid.shape[1:]))
         _, W = np.linalg.eigh(Mmid)
         W = W[..., ::-1]  # largest eigen-direction first, smallest last
         Wp = point(W)
@@ -109,7 +114,7 @@ class TrigBasisM:
                     coef = None
                     for k in range(n):
                         for l in range(n):
-                            t = Wp[..., k, i] * self.K[None, :, k, l, beta] * Wp[..., l, j]
+                            t = Wp[..., k, i] * K[:, :, k, l, beta] * Wp[..., l, j]
                             coef = t if coef is None else coef + t
                     term = coef * bq[beta][:, None]
                     acc = term if acc is None else acc + term
