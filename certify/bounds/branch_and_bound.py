@@ -77,6 +77,7 @@ def maximize_bound(
     sampled: float,
     *,
     vertices: int | None = None,
+    blocks: int = 1,
     tol: float = 0.01,
     abs_tol: float = 1e-12,
     batch: int = 256,
@@ -100,6 +101,8 @@ def maximize_bound(
         cannot carry the result there (its bound is kept in the result, which is then what evaluating every
         vertex everywhere gives whenever that exceeds ``sampled``), and a large vertex set costs only where
         its vertices matter
+    blocks : the vertex axis is this many equal contiguous blocks and a box's vertices stay in one: each
+        starting box enters once per block, with that block's vertices live
     max_boxes : the budget: boxes evaluated, the starting ones included (the last batch is cut to fit it)
     max_seconds : safety cap on wall-clock time (``stopped == "time cap"`` when it fires)
     floor : raise InternalError when the bound comes out below ``sampled`` (tests switch it off)
@@ -125,6 +128,10 @@ def maximize_bound(
     target = sampled + tol * abs(sampled) + abs_tol
     span = np.where(hi.max(axis=0) > lo.min(axis=0), hi.max(axis=0) - lo.min(axis=0), 1.0)
     live = np.ones((len(lo), V), bool)
+    if blocks > 1:
+        N0, size = len(lo), V // blocks
+        lo, hi, tags = np.tile(lo, (blocks, 1)), np.tile(hi, (blocks, 1)), np.tile(tags, blocks)
+        live = np.repeat(np.arange(V)[None, :] // size == np.arange(blocks)[:, None], N0, axis=0)
     per = ev(lo, hi, tags, live)
     bounds = per.max(axis=1)
     boxes = len(lo)

@@ -42,15 +42,21 @@ def flat_max(x: np.ndarray) -> np.ndarray:
 class PerVertex:
     """An evaluation over a vertex axis of ``vertices`` entries: ``(lo, hi, tags, columns (N, W)) -> (N, W)``
     bounds at each box's own vertices (`certify.bounds.branch_and_bound.maximize_bound` drops, box by box, the
-    vertices that cannot carry the sup); without columns, at every vertex, (N, V)."""
+    vertices that cannot carry the sup); without columns, at every vertex, (N, V). The axis is ``blocks``
+    equal contiguous blocks (`Enclosures.vertex_blocks`) and a box's columns stay in one."""
 
-    def __init__(self, fn: Callable, vertices: int):
-        self.fn, self.vertices = fn, int(vertices)
+    def __init__(self, fn: Callable, vertices: int, blocks: int = 1):
+        self.fn, self.vertices, self.blocks = fn, int(vertices), int(blocks)
 
     def __call__(self, lo, hi, tags, columns=None) -> np.ndarray:
         if columns is None:
             columns = np.broadcast_to(np.arange(self.vertices), (len(lo), self.vertices))
         return self.fn(lo, hi, tags, np.asarray(columns))
+
+
+def _axis(enc: Enclosures, key: str) -> tuple[int, int]:
+    """The length of one quantity's vertex axis and its blocks."""
+    return enc.vertex_counts[key], enc.vertex_blocks[key]
 
 
 # ---- inertia: m1 = inf lambda_min(M), m2 = sup lambda_max(M), m3 = sup ||M_u|| ---------------------------
@@ -63,15 +69,15 @@ def m1_lower(enc: Enclosures, tight: TightForms | None) -> PerVertex:
         weyl = lambda_bounds(enc.M(lo, hi, v))[0]  # (N, W)
         return weyl if tight is None else np.maximum(weyl, tight.lambda_min_lower(lo, hi, v))
 
-    return PerVertex(evaluate, enc.vertex_counts["M"])
+    return PerVertex(evaluate, *_axis(enc, "M"))
 
 
 def m2_upper(enc: Enclosures) -> PerVertex:  # m2 = sup lambda_max(M); section 2
-    return PerVertex(lambda lo, hi, _t, v: lambda_bounds(enc.M(lo, hi, v))[1], enc.vertex_counts["M"])
+    return PerVertex(lambda lo, hi, _t, v: lambda_bounds(enc.M(lo, hi, v))[1], *_axis(enc, "M"))
 
 
 def m3_upper(enc: Enclosures) -> PerVertex:  # m3 = sup ||M - M_k||; section 2
-    return PerVertex(lambda lo, hi, _t, v: sym_norm_upper(enc.M_u(lo, hi, v)), enc.vertex_counts["M"])
+    return PerVertex(lambda lo, hi, _t, v: sym_norm_upper(enc.M_u(lo, hi, v)), *_axis(enc, "M"))
 
 
 # ---- Coriolis: c_u = sup ||Vm_u(q, v)||, c'_u = sup ||Vm_u(q, v) v|| over unit v ---------------------------
@@ -82,7 +88,7 @@ def _vm_u_at_corners(enc: Enclosures, lo, hi, faces, v):
     corners X (N, K, n) and the scale s >= 1/min ||x|| (N,); the first ``len(enc.inertial_joints)`` columns
     are joint angles."""
     nq = len(enc.inertial_joints)
-    c = enc.Vm_u_coefficients(lo[:, :nq], hi[:, :nq])
+    c = enc.Vm_u_coefficients(lo[:, :nq], hi[:, :nq], v)
     X, s = face_corners(lo[:, nq:], hi[:, nq:], faces, enc.n)
     return enc.Vm_u_at(c, X, v), X, s
 
@@ -112,7 +118,7 @@ def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
         tight_bound = (point(ratio) * point(jensen(lo[:, nq:], hi[:, nq:]))[:, None]).sup
         return np.minimum(tight_bound, (point(f.max(axis=2)) * point(s)[:, None]).sup)
 
-    return PerVertex(evaluate, enc.vertex_counts["Vm"])
+    return PerVertex(evaluate, *_axis(enc, "Vm"))
 
 
 def c_u_prime_upper(enc: Enclosures) -> PerVertex:
@@ -130,7 +136,7 @@ def c_u_prime_upper(enc: Enclosures) -> PerVertex:
         hmax = h.reshape(len(h), h.shape[1], -1).max(axis=2)
         return np.minimum(tight_bound, (point(hmax) * ival.sqr(point(s))[:, None]).sup)
 
-    return PerVertex(evaluate, enc.vertex_counts["Vm"])
+    return PerVertex(evaluate, *_axis(enc, "Vm"))
 
 
 # ---- gravity: g_u = sup ||G_u||, L_g = sup ||dG_u/dq|| ----------------------------------------------------
@@ -153,8 +159,8 @@ def g_u_upper(enc: Enclosures, goal: np.ndarray | None) -> PerVertex:
             Gv = Gv - enc.G_u(at, at, v)
         return vector_norm_upper([Gv[..., k] for k in range(enc.n)])
 
-    return PerVertex(evaluate, enc.vertex_counts["G"])
+    return PerVertex(evaluate, *_axis(enc, "G"))
 
 
 def L_g_upper(enc: Enclosures) -> PerVertex:  # L_g = sup ||dG_u/dq||; section 4
-    return PerVertex(lambda lo, hi, _t, v: sym_norm_upper(enc.dG_u(lo, hi, v)), enc.vertex_counts["G"])
+    return PerVertex(lambda lo, hi, _t, v: sym_norm_upper(enc.dG_u(lo, hi, v)), *_axis(enc, "G"))

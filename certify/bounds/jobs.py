@@ -111,6 +111,7 @@ class Job:
         with ForkedEvaluate(lambda *a: sign * evaluate(*a), st.workers) as f:
             res = maximize_bound(
                 f, self.lo, self.hi, self.tags, self.sign * s0, vertices=getattr(evaluate, "vertices", None),
+                blocks=getattr(evaluate, "blocks", 1),
                 tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
                 floor=st.floor, report=report,
             )

@@ -62,6 +62,8 @@ class Enclosures(Protocol):
     vertex_count : V, the length of M's per-vertex axis; those of Vm and G are at most as long (vertices that
         differ only where Vm or G do not look count once there), and the tight form's Vm vertices are Vm's
     vertex_counts : each axis's length, ``{"M": ..., "Vm": ..., "G": ...}`` (G's serves dG too)
+    vertex_blocks : how many equal contiguous blocks each axis is made of: a row of ``vertices`` stays within
+        one block (a planar arm's blocks are its length vertices, each with its own regressor)
     method_note : what a constant's method string adds about these enclosures ("" when nothing)
     """
 
@@ -81,6 +83,9 @@ class Enclosures(Protocol):
     def vertex_counts(self) -> dict[str, int]: ...
 
     @property
+    def vertex_blocks(self) -> dict[str, int]: ...
+
+    @property
     def method_note(self) -> str: ...
 
     # the true inertia and the unknown parts, per vertex
@@ -92,8 +97,9 @@ class Enclosures(Protocol):
         """``M(q; vertex v) - M_k(q)``, (N, V, n, n)."""
         ...
 
-    def Vm_u_coefficients(self, qlo: np.ndarray, qhi: np.ndarray) -> Any:
-        """The Christoffel coefficients of Vm_u over each box (opaque: `Vm_u_at` contracts them)."""
+    def Vm_u_coefficients(self, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None) -> Any:
+        """The Christoffel coefficients of Vm_u over each box (opaque: `Vm_u_at` contracts them, at the same
+        ``vertices``)."""
         ...
 
     def Vm_u_at(self, coefficients: Any, X: np.ndarray, vertices: np.ndarray | None = None) -> ival.Interval:

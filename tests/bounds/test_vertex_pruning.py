@@ -38,7 +38,8 @@ def test_the_per_vertex_search_is_the_whole_search(params, tol, budget):
     per_vertex, whole = _family(a, w)
     lo, hi = np.array([[-2.0]]), np.array([[2.0]])
     one = maximize_bound(whole, lo, hi, [0], sampled, tol=tol, max_boxes=budget, batch=16)
-    two = maximize_bound(per_vertex, lo, hi, [0], sampled, vertices=len(a), tol=tol, max_boxes=budget, batch=16)
+    two = maximize_bound(per_vertex, lo, hi, [0], sampled, vertices=len(a), tol=tol, max_boxes=budget,
+                         batch=16)
     assert (two.bound, two.boxes, two.stopped) == (one.bound, one.boxes, one.stopped)
     assert two.bound >= sampled
 

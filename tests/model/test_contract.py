@@ -262,13 +262,16 @@ def test_the_interval_check_can_fail():
 
 
 def test_the_cases_cover_tight_forms_and_every_joint_count():
-    """The generators draw arms with and without tight forms, of 1 to 4 joints (per implementation)."""
+    """The generators draw arms with and without tight forms, of 1 to 4 joints, with and without vertex
+    blocks (a planar arm's uncertain lengths), per implementation."""
     for name in IMPLEMENTATIONS:
         arms = [_arm(name, s) for s in SEEDS]
         assert {a.n for a in arms} >= {1, 2, 3, 4}
         tight = [a.enclosures().tight_forms() is not None for a in arms]
         assert any(tight) and not all(tight)
         assert any(len(a.box.uncertain) for a in arms)
+        blocked = [a.enclosures().vertex_blocks["M"] > 1 for a in arms]
+        assert any(blocked) and not all(blocked)
 
 
 # ---- the manipulator's own Pinocchio model (the independent plant) -----------------------------------------
@@ -334,21 +337,30 @@ def test_each_box_at_its_own_vertices_is_the_full_axis_there(name, seed):
     counts = enc.vertex_counts
     assert counts["M"] == enc.vertex_count and counts["Vm"] <= counts["M"] and counts["G"] <= counts["M"]
     rows = np.arange(N)[:, None]
-    c = enc.Vm_u_coefficients(mlo, mhi)
+    blocks = enc.vertex_blocks
+    assert all(counts[k] % blocks[k] == 0 for k in counts)
+
+    def draw(key):  # each box its own columns, repeats allowed, within one block (as the search keeps them)
+        size = counts[key] // blocks[key]
+        return rng.integers(0, blocks[key], size=(N, 1)) * size + rng.integers(0, size, size=(N, 3))
+
+    cols_vm = draw("Vm")
+    c, c_cols = enc.Vm_u_coefficients(mlo, mhi), enc.Vm_u_coefficients(mlo, mhi, cols_vm)
     tight = enc.tight_forms()
     for key, full, part in [
         ("M", lambda: enc.M(mlo, mhi), lambda v: enc.M(mlo, mhi, v)),
         ("M", lambda: enc.M_u(mlo, mhi), lambda v: enc.M_u(mlo, mhi, v)),
-        ("Vm", lambda: enc.Vm_u_at(c, X), lambda v: enc.Vm_u_at(c, X, v)),
+        ("Vm", lambda: enc.Vm_u_at(c, X), lambda v: enc.Vm_u_at(c_cols, X, v)),
         ("G", lambda: enc.G_u(glo, ghi), lambda v: enc.G_u(glo, ghi, v)),
         ("G", lambda: enc.dG_u(glo, ghi), lambda v: enc.dG_u(glo, ghi, v)),
     ]:
-        cols = rng.integers(0, counts[key], size=(N, 3))
+        cols = cols_vm if key == "Vm" else draw(key)
         whole, some = full(), part(cols)
         assert whole.shape[1] == counts[key]
-        np.testing.assert_array_equal(some.inf, whole.inf[rows, cols])
-        np.testing.assert_array_equal(some.sup, whole.sup[rows, cols])
+        # the same numbers (to rounding: a box at its own length vertex is one evaluation of the regressor)
+        np.testing.assert_allclose(some.inf, whole.inf[rows, cols], rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(some.sup, whole.sup[rows, cols], rtol=1e-12, atol=1e-14)
     if tight is not None:
-        cols = rng.integers(0, counts["M"], size=(N, 3))
+        cols = draw("M")
         np.testing.assert_allclose(tight.lambda_min_lower(mlo, mhi, cols),
                                    tight.lambda_min_lower(mlo, mhi)[rows, cols], rtol=1e-12, atol=1e-15)

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 import ival
 import numpy as np
 
+from ...errors import InternalError
 from ..interval import enclose, point
 from .lengths import DIFF, IV, Diff, diff_tables, part
 from .regressor import (
@@ -213,6 +214,21 @@ def vm_at(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
     return ival.Interval(np.swapaxes(acc.inf, -1, -2), np.swapaxes(acc.sup, -1, -2))
 
 
+def _one(Y: ival.Interval) -> ival.Interval:
+    """(N, ...) -> (N, 1, ...): one set of coefficients per box, for `combine_sel`."""
+    return ival.Interval(np.asarray(Y.inf)[:, None], np.asarray(Y.sup)[:, None])
+
+
+class _RowCoefficients:
+    """Christoffel coefficients of each box at its own length vertex: of ``Y(q, l_v)`` (``true``), of
+    ``Y(q, l_v) - Y(q, l_k)`` (``change``), and the box's vertices' rows ``j`` (N, W) in the weights."""
+
+    __slots__ = ("true", "change", "j")
+
+    def __init__(self, true, change, j):
+        self.true, self.change, self.j = true, change, j
+
+
 def vm_at_sel(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
     """`vm_at` with each box its own vertices: c (N, W or 1, link, p, i, j, k), w (N, W, link, p) ->
     (N, W, corners, k, j)."""
@@ -278,6 +294,13 @@ class IntervalArm:
         # Vm and G have no l_a^2: their extremes over a triangle of (l_a, s_a) are at the ends of l_a
         self._lv_ends = [d for d, lv in zip(self._lv_diff, self.length_vertices, strict=True)
                          if not any(lv.square_shift)]
+        # the same as arrays (block, link) of v and d ends, to give each box of a batch its own length vertex
+        self._lv_arrays = {
+            every: tuple(np.array([[float(getattr(getattr(d, part_), end)) for d in lv] for lv in table])
+                         for part_ in ("v", "d") for end in ("inf", "sup"))
+            for every, table in ((True, self._lv_diff), (False, self._lv_ends)) if table
+        }
+        self._lv_shift_stack = _stack(self._lv_shift) if self._lv_shift else None
         self._tight: TrigForms | None = None
 
     def _ulp_terms(self) -> dict[str, ival.Interval]:
@@ -361,6 +384,20 @@ class IntervalArm:
         Y = coefficients(*diff_tables(list(tables)), lengths, DIFF)
         return _arr(part(Y, "v"), (N,)), _arr(part(Y, "d"), (N,))
 
+    def _rows(self, vertices, Vw: int, every: bool):
+        """Each box's length vertex (N,), its vertices' rows in the weights (N, W), and its lengths as `Diff`
+        entries over the batch: a box's vertices lie in one length vertex's block (the branch and bound keeps
+        them so, `vertex_blocks`)."""
+        vertices = np.asarray(vertices)
+        block, j = np.divmod(vertices, Vw)
+        if np.any(block != block[:, :1]):
+            raise InternalError("a box's vertices span two length vertices")
+        b = block[:, 0]
+        vlo, vhi, dlo, dhi = self._lv_arrays[every]
+        lengths = [Diff(ival.Interval(vlo[b, i], vhi[b, i]), self.lengths_k[i],
+                        ival.Interval(dlo[b, i], dhi[b, i])) for i in range(self.n)]
+        return b, j, lengths
+
     def _blocks(self, coefficients, tables, N: int, weights_k: ival.Interval, every: bool):
         """Per length vertex (vertex-major; every one when ``every`` (M), else the lengths' ends (Vm, G)):
         ``Y(q, l_v)`` and ``(Y(q, l_v) - Y(q, l_k))`` combined with ``weights_k``, (N, 1, ...)."""
@@ -377,6 +414,10 @@ class IntervalArm:
         axis (each box its own) when given, (N, W, n, n)."""
         if self.length_vertices:
             C, S = angle_tables(q_list(qlo, qhi, self._inertial, self.n), IV)
+            if vertices is not None:
+                b, j, lengths = self._rows(vertices, self.pv.pi.shape[0], every=True)
+                Y = _arr(M_coefficients(C, S, [d.v for d in lengths], IV), (len(qlo),))
+                return combine_sel(_one(Y), self.pv.pi[j]) + self._lv_shift_stack[b[:, None], j]
             Ys = [_arr(M_coefficients(C, S, [d.v for d in lv], IV), (len(qlo),)) for lv in self._lv_diff]
             return _assemble(Ys, None, self.pv.pi, self._lv_shift, vertices)
         return _assemble([self.M_Y(qlo, qhi, self._inertial)], None, self.pv.pi, None, vertices)
@@ -388,10 +429,15 @@ class IntervalArm:
             Mu = _assemble([self.M_Y(qlo, qhi, dims)], None, self.dpi, None, vertices)
             return Mu if self._ulp is None else Mu + self._ulp["M"]
         tables = angle_tables(q_list(qlo, qhi, dims, self.n), IV)
+        if vertices is not None:
+            b, j, lengths = self._rows(vertices, self.dpi.shape[0], every=True)
+            Y, dY = self._diff(M_coefficients, tables, len(qlo), lengths)
+            return (combine_sel(_one(Y), self.dpi[j]) + combine(dY, self.pi_k)
+                    + self._lv_shift_stack[b[:, None], j])
         Ys, adds = self._blocks(M_coefficients, tables, len(qlo), self.pi_k, every=True)
         return _assemble(Ys, adds, self.dpi, self._lv_shift, vertices)
 
-    def Vm_u_coefficients(self, qlo, qhi):
+    def Vm_u_coefficients(self, qlo, qhi, vertices=None):
         """Christoffel coefficients (opaque, for `Vm_u_at`): with exact lengths those of the true lengths and
         the one-ulp term (None without one); else per end vertex of the lengths, those of ``Y(q, l_v)`` and
         of ``Y(q, l_v) - Y(q, l_k)`` (linear in dM: the difference's symbols are its own)."""
@@ -399,6 +445,10 @@ class IntervalArm:
         if self.lengths_exact:
             return self.Vm_Y(qlo, qhi, dims), None if self._ulp is None else self._ulp["c"]
         tables = angle_tables(q_list(qlo, qhi, dims, self.n), IV)
+        if vertices is not None:  # each box at its own length vertex: (coefficients, change, rows j)
+            _, j, lengths = self._rows(vertices, self.dpi_vm.shape[0], every=False)
+            dY, ddY = self._diff(dM_coefficients, tables, len(qlo), lengths)
+            return _RowCoefficients(christoffel(dY), christoffel(ddY), j)
         out = []
         for lv in self._lv_ends:
             dY, ddY = self._diff(dM_coefficients, tables, len(qlo), lv)
@@ -410,6 +460,8 @@ class IntervalArm:
         Vm's vertex axis, (N, W, K, n, n)."""
         full = lambda cc, w: vm_at(cc, w, X)  # noqa: E731
         sel = lambda cc, w: vm_at_sel(cc, w, X)  # noqa: E731
+        if isinstance(c, _RowCoefficients):  # each box at its own length vertex
+            return vm_at_sel(_one(c.true), self.dpi_vm[c.j], X) + vm_at(c.change, self.pi_k, X)
         if isinstance(c, list):  # one pair per end vertex of the lengths, vertex-major
             adds = [vm_at(cd, self.pi_k, X) for _, cd in c]
             return _assemble([ct for ct, _ in c], adds, self.dpi_vm, None, vertices, full, sel)
@@ -431,8 +483,18 @@ class IntervalArm:
             x = _assemble([exact_Y(qlo, qhi, dims)], None, self.dgpi, None, vertices)
             return x if self._ulp is None else x + self._ulp[ulp]
         tables = absolute_tables(q_list(qlo, qhi, dims, self.n), IV)
+        if vertices is not None:
+            _, j, lengths = self._rows(vertices, self.dgpi.shape[0], every=False)
+            Y, dY = self._diff(coefficients, tables, len(qlo), lengths)
+            return combine_sel(_one(Y), self.dgpi[j]) + combine(dY, self.gpi_k)
         Ys, adds = self._blocks(coefficients, tables, len(qlo), self.gpi_k, every=False)
         return _assemble(Ys, adds, self.dgpi, None, vertices)
+
+    @property
+    def vertex_blocks(self) -> dict[str, int]:
+        """How many length vertices each axis is made of (equal contiguous blocks, one each)."""
+        lam, ends = max(1, len(self._lv_diff)), max(1, len(self._lv_ends))
+        return {"M": lam, "Vm": ends, "G": ends}
 
     @property
     def vertex_counts(self) -> dict[str, int]:
