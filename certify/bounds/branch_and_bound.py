@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import InternalError
 
-__all__ = ["BBResult", "STOPPED", "below_floor", "maximize_bound"]
+__all__ = ["BBResult", "STOPPED", "below_floor", "diagnose", "maximize_bound"]
 
 STOPPED = ("tolerance", "budget", "time cap", "nothing to split")
 
@@ -34,12 +34,14 @@ class BBResult:
     """bound : valid upper bound; boxes : boxes evaluated; stopped : why the search ended, one of `STOPPED`
     ("tolerance": within it; "budget": ``max_boxes`` spent; "time cap": the safety cap ``max_seconds`` fired,
     so the bound depends on the machine's speed; "nothing to split": a search over no dimension);
-    seconds : wall-clock time (statistics only: never part of a result that must be reproducible)."""
+    seconds : wall-clock time (statistics only: never part of a result that must be reproducible);
+    diagnosis : for a search that stopped short of the tolerance, `diagnose`'s words ("" otherwise)."""
 
     bound: float
     boxes: int
     stopped: str
     seconds: float
+    diagnosis: str = ""  # when the search stopped short: what holds the bound and whether more boxes help
 
     @property
     def converged(self) -> bool:
@@ -53,10 +55,39 @@ def below_floor(bound: float, sampled: float) -> bool:
     return bound < sampled - slack
 
 
+def diagnose(history: list[tuple[int, float]], bound: float, sampled: float, worst: np.ndarray | None,
+             names: list[str]) -> str:
+    """Why a search that stopped short holds its bound, and whether more boxes would move it.
+
+    history : (boxes, bound) after each batch; worst : the relative widths (width / starting span) of the
+    live box with the largest bound, per dimension (None when no box is left)."""
+    if not history:
+        return ""
+    boxes = history[-1][0]
+    at_half = next((b for n, b in history if n >= boxes / 2), history[0][1])
+    gap = at_half - sampled
+    closed = (at_half - bound) / gap if gap > 0 and np.isfinite(gap) else 0.0
+    if worst is None or not len(worst):
+        return ""
+    k = int(np.argmax(worst))
+    where = f"the worst box spans {worst[k]:.2g} of {names[k]}'s range"
+    if worst[k] < 1e-9:
+        return f"{where}: too small to split further, so more boxes cannot help (a tighter enclosure would)"
+    if closed < 0.01:
+        return (f"stalled: the last half of its boxes closed {100 * closed:.2g} % of the gap and {where}; "
+                "the enclosure's slack on small boxes, not their number, holds the bound, so a larger "
+                "--budget would barely move it")
+    return (f"still improving: the last half of its boxes closed {100 * closed:.2g} % of the gap and "
+            f"{where}; a larger --budget would move it")
+
+
 def _safe(b) -> np.ndarray:
     """NaN (an undefined enclosure) counts as +inf: never as a small bound."""
     b = np.asarray(b, float)
     return np.where(np.isnan(b), np.inf, b)
+
+
+GROUP_ROWS = 128  # rows per evaluation of a per-vertex search: a group forks over two workers (jobs.py)
 
 
 def _columns(live: np.ndarray) -> np.ndarray:
@@ -86,6 +117,7 @@ def maximize_bound(
     floor: bool = True,
     report: Callable[[int, float, float], None] | None = None,
     report_every: float = 5.0,
+    names: list[str] | None = None,
 ) -> BBResult:
     """Rigorous upper bound of ``sup f`` over the union of the starting boxes ``[lo[i], hi[i]]``.
 
@@ -108,6 +140,7 @@ def maximize_bound(
     floor : raise InternalError when the bound comes out below ``sampled`` (tests switch it off)
     report : called as ``report(boxes, bound so far, seconds)`` at most every ``report_every`` seconds while
         the search runs (progress on long searches)
+    names : what each box dimension is, for the diagnosis of a search that stops short (`diagnose`)
     """
     t0 = time.perf_counter()
     lo, hi = np.atleast_2d(np.asarray(lo, float)), np.atleast_2d(np.asarray(hi, float))
@@ -119,10 +152,15 @@ def maximize_bound(
         if vertices is None:
             out = _safe(evaluate(lo_, hi_, tags_))[:, None]
         else:
-            cols = _columns(live_)
-            got = _safe(evaluate(lo_, hi_, tags_, cols))
             out = np.full(live_.shape, -np.inf)
-            np.put_along_axis(out, cols, got, axis=1)
+            # rows with similar numbers of live vertices together: each group is padded to its own widest
+            order = np.argsort(live_.sum(axis=1), kind="stable")
+            for rows in np.array_split(order, max(1, len(order) // GROUP_ROWS)):
+                cols = _columns(live_[rows])
+                got = _safe(evaluate(lo_[rows], hi_[rows], tags_[rows], cols))
+                part = np.full((len(rows), V), -np.inf)
+                np.put_along_axis(part, cols, got, axis=1)
+                out[rows] = part
         return np.where(live_, out, -np.inf)
 
     target = sampled + tol * abs(sampled) + abs_tol
@@ -143,6 +181,7 @@ def maximize_bound(
     d = lo.shape[1]
     last = t0
     stopped = "tolerance"
+    history: list[tuple[int, float]] = []
     while len(bounds):
         if d == 0:
             stopped = "nothing to split"
@@ -181,15 +220,21 @@ def maximize_bound(
         tags = np.concatenate([tags[rest], ctag[alive]])
         bounds = np.concatenate([bounds[rest], cb[alive]])
         live = np.vstack([live[rest], cnew[alive]])
+        history.append((boxes, max(settled, float(np.max(bounds, initial=-np.inf)))))
         now = time.perf_counter()
         if report is not None and now - last >= report_every:
             last = now
             report(boxes, max(settled, float(np.max(bounds, initial=-np.inf))), now - t0)
     bound = max(settled, float(np.max(bounds, initial=-np.inf)))
+    why = ""
+    if stopped in ("budget", "time cap") and len(bounds):
+        w = int(np.argmax(bounds))
+        why = diagnose(history, bound, sampled, (hi[w] - lo[w]) / span,
+                       names if names is not None else [f"dimension {i + 1}" for i in range(d)])
     if not np.isfinite(bound) and bound != np.inf:
         bound = target  # no box at all: nothing to bound (empty set)
     if floor and below_floor(bound, sampled):
         raise InternalError(
             f"soundness check failed: rigorous bound {bound!r} below the sampled value {sampled!r}"
         )
-    return BBResult(bound, boxes, stopped, time.perf_counter() - t0)
+    return BBResult(bound, boxes, stopped, time.perf_counter() - t0, why)

@@ -63,11 +63,23 @@ def _axis(enc: Enclosures, key: str) -> tuple[int, int]:
 
 
 def m1_lower(enc: Enclosures, tight: TightForms | None) -> PerVertex:
-    """Lower bounds of lambda_min(M): Weyl's around the verified midpoint spectrum, or the tight form's."""
+    """Lower bounds of lambda_min(M): Weyl's around the verified midpoint spectrum, or the tight form's where
+    that can matter. The tight form (the expensive part) is evaluated only at the vertices whose Weyl bound
+    lies below the box's smallest midpoint eigenvalue: elsewhere the vertex cannot carry the box's minimum
+    (that minimum is at most the midpoint eigenvalue of the vertex attaining it), and Weyl's bound stands."""
 
     def evaluate(lo, hi, _t, v):  # m1 = inf lambda_min(M(q, theta)), MATH.md section 2
-        weyl = lambda_bounds(enc.M(lo, hi, v))[0]  # (N, W)
-        return weyl if tight is None else np.maximum(weyl, tight.lambda_min_lower(lo, hi, v))
+        M = enc.M(lo, hi, v)  # (N, W, n, n)
+        weyl = lambda_bounds(M)[0]
+        if tight is None:
+            return weyl
+        mid = np.linalg.eigvalsh((M.inf + M.sup) / 2)[..., 0]  # where to refine only: not part of a bound
+        b, s = np.nonzero(weyl < mid.min(axis=1)[:, None])
+        if not len(b):
+            return weyl
+        out = weyl.copy()
+        out[b, s] = np.maximum(weyl[b, s], tight.lambda_min_lower(lo[b], hi[b], v[b, s][:, None])[:, 0])
+        return out
 
     return PerVertex(evaluate, *_axis(enc, "M"))
 

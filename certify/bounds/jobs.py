@@ -84,6 +84,7 @@ class Job:
     sign: float
     settings: BBSettings
     progress: Progress | None = None
+    names: tuple[str, ...] | None = None  # what each box dimension is (a stalled search's diagnosis)
 
     def __call__(self, cap: float = np.inf) -> BBResult:
         """The search; ``cap`` is an upper bound already proven by other means (c'_u <= c_u), kept if
@@ -113,7 +114,7 @@ class Job:
                 f, self.lo, self.hi, self.tags, self.sign * s0, vertices=getattr(evaluate, "vertices", None),
                 blocks=getattr(evaluate, "blocks", 1),
                 tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
-                floor=st.floor, report=report,
+                floor=st.floor, report=report, names=None if self.names is None else list(self.names),
             )
         return res if cap >= res.bound else replace(res, bound=cap)
 
@@ -168,10 +169,12 @@ class Searches:
         self.stats: dict[str, BBResult] = {}
 
     def run(self, name: str, evaluate: Callable, lo: np.ndarray, hi: np.ndarray, tags, sampled: Bound,
-            sign: float = 1.0, cap: float = np.inf, capped_by: str = "") -> Bound:
+            sign: float = 1.0, cap: float = np.inf, capped_by: str = "", names=None) -> Bound:
         """The bound of ``sup sign * evaluate`` over the boxes ``[lo[i], hi[i]]`` (tags per box), kept
-        within ``cap`` (an upper bound proven by other means, named ``capped_by``)."""
-        job = Job(name, evaluate, lo, hi, tags, sampled, sign, self.settings, self.progress)
+        within ``cap`` (an upper bound proven by other means, named ``capped_by``); ``names`` say what each
+        box dimension is."""
+        job = Job(name, evaluate, lo, hi, tags, sampled, sign, self.settings, self.progress,
+                  None if names is None else tuple(names))
         return self.finish(job, job(cap), capped_by)
 
     def finish(self, job: Job, res: BBResult, capped_by: str = "") -> Bound:
@@ -186,6 +189,7 @@ class Searches:
         how = (
             f"interval branch and bound: {res.boxes} boxes, gap {gap * 100:.3g} %"
             + STOPPED_NOTE[res.stopped]
+            + (f": {res.diagnosis}" if res.diagnosis else "")
             + self.note
         )
         return Bound(s_val, value, True, how, job.sampled.argmax, job.sampled.evaluations + res.boxes)

@@ -56,6 +56,10 @@ _DEFAULT_SETTINGS = BBSettings()  # frozen: one shared default is safe
 Boxes = dict[str, tuple[np.ndarray, ...]]
 
 
+def _joint_names(joints) -> list[str]:
+    return [f"q{j + 1}" for j in joints]
+
+
 def _starting_boxes(enc: Enclosures, joint_box: np.ndarray) -> Boxes:
     """The searches' starting boxes, built once: the inertial joints' box, the gravity joints' box, and the
     inertial joints times each whole cube face (lo, hi, faces)."""
@@ -74,18 +78,21 @@ def _inertia(
     """m1 (a lower bound: the search runs on -lambda_min), m2, m3."""
     lo, hi = boxes["inertial"]
     tight = enc.tight_forms()
-    m1 = searches.run("m1", m1_lower(enc, tight), lo, hi, [0], sampled.m1, sign=-1.0)
-    m2 = searches.run("m2", m2_upper(enc), lo, hi, [0], sampled.m2)
-    m3 = searches.run("m3", m3_upper(enc), lo, hi, [0], sampled.m3)
+    q = _joint_names(enc.inertial_joints)
+    m1 = searches.run("m1", m1_lower(enc, tight), lo, hi, [0], sampled.m1, sign=-1.0, names=q)
+    m2 = searches.run("m2", m2_upper(enc), lo, hi, [0], sampled.m2, names=q)
+    m3 = searches.run("m3", m3_upper(enc), lo, hi, [0], sampled.m3, names=q)
     return m1, m2, m3
 
 
 def _coriolis(enc: Enclosures, boxes: Boxes, sampled: Constants, searches: Searches) -> tuple[Bound, Bound]:
     """c_u, then c'_u capped by c_u's bound (c'_u <= c_u): the two most expensive searches."""
     lo, hi, faces = boxes["faces"]
-    c_u = searches.run("c_u", c_u_upper(enc, enc.tight_forms()), lo, hi, faces, sampled.c_u)
+    names = _joint_names(enc.inertial_joints) + [f"the direction patch's coordinate {k + 1}"
+                                                 for k in range(lo.shape[1] - len(enc.inertial_joints))]
+    c_u = searches.run("c_u", c_u_upper(enc, enc.tight_forms()), lo, hi, faces, sampled.c_u, names=names)
     c_up = searches.run("c_u_prime", c_u_prime_upper(enc), lo, hi, faces, sampled.c_u_prime, cap=c_u.bound,
-                        capped_by="c_u's bound (c'_u <= c_u)")
+                        capped_by="c_u's bound (c'_u <= c_u)", names=names)
     return c_u, c_up
 
 
@@ -93,8 +100,9 @@ def _gravity(enc: Enclosures, boxes: Boxes, goal: np.ndarray | None, measured: b
              searches: Searches) -> tuple[Bound, Bound, Bound | None]:
     """g_u (less G_u(goal) when the goal's gravity is measured), L_g, and ||G_u(goal)|| at the goal."""
     lo, hi = boxes["gravity"]
-    g_u = searches.run("g_u", g_u_upper(enc, goal if measured else None), lo, hi, [0], sampled.g_u)
-    L_g = searches.run("L_g", L_g_upper(enc), lo, hi, [0], sampled.L_g)
+    q = _joint_names(enc.gravity_joints)
+    g_u = searches.run("g_u", g_u_upper(enc, goal if measured else None), lo, hi, [0], sampled.g_u, names=q)
+    L_g = searches.run("L_g", L_g_upper(enc), lo, hi, [0], sampled.L_g, names=q)
     goal_gravity = sampled.goal_gravity
     if goal is not None:
         at = goal_box(enc, goal, 1)

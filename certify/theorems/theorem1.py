@@ -89,8 +89,8 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
     if not (lem.lambda_L > 0 and lem.kp_min > 0):  # (16a): V* positive definite
         if not m1 > 0:
             return _not_proven(lem, f"the lower bound on m1 = inf lambda_min(M) is {m1:.3g} <= 0, so V* is "
-                                    "not proven positive definite: its branch and bound stopped short (try a "
-                                    "larger --budget)")
+                                    "not proven positive definite: its branch and bound stopped short (m1's "
+                                    "method says what holds it and whether a larger --budget would help)")
         return _not_proven(lem, "V* is not proven positive definite (lambda_min(Kp) not > 0)")
     xi0, xi1, xi2 = iv(lem.xi0), iv(lem.xi1), iv(lem.xi2)
     if lem.xi2 == 0.0:

@@ -377,11 +377,15 @@ def rest_checks(P: Problem, s: LoopState) -> dict[str, np.ndarray]:
 # the plain, seeded sampler
 # --------------------------------------------------------------------------------------------------------
 def random_theta(P: Problem, rng: np.random.Generator, count: int) -> np.ndarray:
-    """Vertices first: each uncertain entry at lo or hi with probability 0.4 each, else uniform inside."""
+    """Vertices first: half the states at a random vertex of the box (every uncertain entry at lo or hi: with
+    many uncertain entries the extremes sit at corners a mixed draw rarely reaches), the rest with each entry
+    at lo or hi with probability 0.4 each, else uniform inside."""
     box, idx = P.arm.box, P.uncertain
     lo, hi = box.lo[idx], box.hi[idx]
     u = rng.uniform(size=(count, len(idx)))
     vals = np.where(u < 0.4, lo, np.where(u < 0.8, hi, rng.uniform(lo, hi, size=(count, len(idx)))))
+    corner = np.arange(count) < count // 2
+    vals[corner] = np.where(u[corner] < 0.5, lo, hi)
     return full_theta(P, vals)
 
 

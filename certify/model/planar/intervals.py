@@ -260,9 +260,13 @@ class IntervalArm:
         pv = self.pv
         self.dpi = pv.pi - pv.pi_k[None]  # (V, n, 4): pi_v - pi_k
         # G uses g * (m, hx, hy): w_v = g_v pi_v - g_k pi_k
-        self.dgpi = _distinct(pv.g[:, None, None] * pv.pi[:, :, :3] - pv.g_k * pv.pi_k[None, :, :3])
-        # Vm and G never see J: their vertices are the distinct (m, hx, hy) (the same extremes, fewer rows)
-        self.dpi_vm = _distinct(self.dpi, upto=3)
+        first_k = pv.pi_k[None, :, :3]
+        self.dgpi = _distinct(pv.g_first[:, None, None] * pv.first - pv.g_k * first_k)
+        # Vm never sees J (its coefficient is zero): the vertices of what it sees, J's change set to 0
+        dfirst = _distinct(pv.first - first_k)
+        zeros = np.zeros(dfirst.shape[:-1] + (1,))
+        self.dpi_vm = ival.Interval(np.concatenate([dfirst.inf, zeros], -1),
+                                    np.concatenate([dfirst.sup, zeros], -1))
         self.gpi_k = pv.g_k * pv.pi_k[None, :, :3]
         # the controller's kinematics: nominal lengths (exact doubles)
         b, lay = arm.box, arm.layout

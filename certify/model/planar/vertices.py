@@ -41,7 +41,10 @@ class ParameterVertices:
     """Vertices of a box containing the parameters' image: ``pi (V, n, 4)`` and ``g (V,)`` as intervals
     (each a point up to the outward rounding of a decimal), and the nominal ``pi_k (n, 4)``, ``g_k``;
     ``lengths`` the true lengths' intervals (m) and whether they are all exact; ``length_vertices`` the
-    vertices of the lengths the regressor Y sees (`length_vertices`), empty when those are exact."""
+    vertices of the lengths the regressor Y sees (`length_vertices`), empty when those are exact; ``first``
+    (V', n, 3) and ``g_first`` (V',) the vertices of what Vm and G see, ``(m, m cx, m cy)`` and g: with an
+    uncertain centre of mass the ends of m times the corners of c's box (the projection of the polytope,
+    whose tangents' vertices lie inside it), with an uncertain l_n the payload at its ends."""
 
     pi: ival.Interval
     g: ival.Interval
@@ -50,6 +53,8 @@ class ParameterVertices:
     lengths: list[ival.Interval]
     lengths_exact: bool
     length_vertices: list[LengthVertex]
+    first: ival.Interval
+    g_first: ival.Interval
 
 
 @dataclass(frozen=True)
@@ -141,6 +146,7 @@ def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
     lengths = [ival.Interval(rng(idx(L.length, i))[0], rng(idx(L.length, i))[1]) for i in range(n)]
     exact_len = all(lo[idx(L.length, i)] == hi[idx(L.length, i)] for i in range(n))
     groups: list[list[list[ival.Interval]]] = []  # per link: list of candidate (m, hx, hy, J)
+    firsts: list[list[list[ival.Interval]]] = []  # per link: list of candidate (m, hx, hy)
     for i in range(n):
         m, cx, cy, I = (rng(idx(s, i)) for s in (L.mass, L.com_x, L.com_y, L.inertia))
         cands = []
@@ -153,6 +159,12 @@ def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
         else:  # (c, |c|^2) over a polytope containing the paraboloid over the com box, times (m, I)
             cands = com_vertices(m, cx, cy, I)
         groups.append(cands)
+        if cx[0] == cx[1] and cy[0] == cy[1]:  # one candidate per end of m (they run over I's ends inside)
+            firsts.append([c[:3] for c in cands[:: len(_ends(*I))]])
+        else:
+            corners = dict.fromkeys((mm, mm * x, mm * y) for mm in _ends(*m) for x in _ends(*cx)
+                                    for y in _ends(*cy))
+            firsts.append([[enclose(v) for v in t] for t in corners])
     grav = _ends(*rng(L.gravity))
     zero = enclose(0.0)
     pis, gs = [], []
@@ -164,6 +176,24 @@ def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
         exact = dict.fromkeys((mp, mp * x, mp * sq) for mp in _ends(*rng(L.payload)) for x, sq in
                               line_triangle(*ln_range))
         payload = [tuple(enclose(v) for v in t) for t in exact]
+    if ln_range[0] == ln_range[1]:
+        payload_first = [(emp, ehp) for emp, ehp, _ in payload]
+    else:
+        ends = dict.fromkeys((mp, mp * x) for mp in _ends(*rng(L.payload)) for x in ln_range)
+        payload_first = [tuple(enclose(v) for v in t) for t in ends]
+    fs, fgs = [], []
+    for combo in itertools.product(*firsts):
+        for emp, ehp in payload_first:
+            links = [list(c) for c in combo]
+            links[-1] = [links[-1][0] + emp, links[-1][1] + ehp, links[-1][2] + zero]
+            for g in grav:
+                fs.append(links)
+                fgs.append(enclose(g))
+    first = ival.Interval(
+        np.array([[[float(x.inf) for x in link] for link in v] for v in fs]).reshape(len(fs), n, 3),
+        np.array([[[float(x.sup) for x in link] for link in v] for v in fs]).reshape(len(fs), n, 3),
+    )
+    g_first = ival.Interval(np.array([x.inf for x in fgs], float), np.array([x.sup for x in fgs], float))
     for combo in itertools.product(*groups):
         for emp, ehp, ejp in payload:
             links = [list(c) for c in combo]
@@ -188,4 +218,5 @@ def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
     pi_k = ival.Interval(np.array([[float(x.inf) for x in r] for r in pk]),
                          np.array([[float(x.sup) for x in r] for r in pk]))
     seen = [rng(idx(L.length, i)) for i in range(n)]
-    return ParameterVertices(pi, g, pi_k, enclose(th[L.gravity]), lengths, exact_len, length_vertices(seen))
+    return ParameterVertices(pi, g, pi_k, enclose(th[L.gravity]), lengths, exact_len, length_vertices(seen),
+                             first, g_first)

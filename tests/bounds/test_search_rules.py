@@ -1,5 +1,6 @@
-"""The branch and bound's per-vertex search (vertices dropped box by box once they cannot carry the sup) gives
-the result of evaluating every vertex everywhere: the same bound, the same boxes, the same stopping reason.
+"""Two rules of the branch and bound: the per-vertex search (vertices dropped box by box once they cannot
+carry the sup) gives the result of evaluating every vertex everywhere, the same bound, boxes and stopping
+reason; and a search that stops short says whether more boxes would move its bound.
 
 The oracle is the search without a vertex axis over the maximum across vertices, on synthetic functions
 ``f_v(x) = w_v sin(x + a_v)`` bounded over a box by their value at its centre plus ``|w_v|`` times the
@@ -50,3 +51,25 @@ def test_columns_are_the_live_vertices_padded_by_a_live_one():
     assert cols.shape == (3, 4)
     for row, c in zip(live, cols, strict=True):
         assert set(c.tolist()) == set(np.nonzero(row)[0].tolist())
+
+
+def _lipschitz(slack: float):
+    """Bounds of sin over a box: the value at its centre plus the half-width, plus a fixed ``slack``."""
+    def f(lo, hi, _t):
+        c, r = (lo[:, 0] + hi[:, 0]) / 2, (hi[:, 0] - lo[:, 0]) / 2
+        return np.sin(c) + r + slack
+    return f
+
+
+def test_a_search_short_of_its_budget_says_whether_more_boxes_would_help():
+    """A bound held by a fixed slack is reported as stalled (no larger budget suggested); one still closing
+    its gap when the budget ends says that a larger budget would move it."""
+    lo, hi = np.array([[-2.0]]), np.array([[2.0]])
+    stalled = maximize_bound(_lipschitz(0.05), lo, hi, [0], 1.0, tol=1e-3, max_boxes=2000, batch=8,
+                             names=["q2"])
+    assert stalled.stopped == "budget" and "stalled" in stalled.diagnosis and "q2" in stalled.diagnosis
+    assert "barely" in stalled.diagnosis
+    moving = maximize_bound(_lipschitz(0.0), lo, hi, [0], 1.0, tol=1e-9, max_boxes=40, batch=2, names=["q2"])
+    assert moving.stopped == "budget" and "still improving" in moving.diagnosis
+    done = maximize_bound(_lipschitz(0.0), lo, hi, [0], 1.0, tol=1e-2)
+    assert done.converged and done.diagnosis == ""
