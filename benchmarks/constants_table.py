@@ -4,6 +4,9 @@ evaluating the same enclosures, in the same run.
 
 Last, the three-link problem's enclosures with the search's batches in one process and in two, as a ratio.
 
+The "vertices" column is the constant's parameter vertex axis and the number of length vertices it is
+made of (docs/parameters.md): parameters are never split, joint boxes are ("boxes").
+
 The budget is work, boxes per constant (`BBSettings.max_boxes`, the CLI's --budget); the "boxes" column is
 what each constant needed to reach the tolerance (or the budget, when "stopped" says so): the measurement
 the default budget was chosen from.
@@ -34,7 +37,7 @@ ARB = Backend(lambda x: x.cos(), lambda x: x.sin(), lambda x: arb(x))
 
 def constants_table(budget: int, only: str | None = None) -> None:
     print(f"{'problem':18s} {'constant':10s} {'sampled':>12s} {'bound':>12s} {'gap %':>8s} {'boxes':>8s} "
-          f"{'stopped':>10s} {'time s':>7s}")
+          f"{'stopped':>10s} {'time s':>7s} {'vertices':>16s}")
     for path in sorted((ROOT / "problems").glob("*.yaml")):
         if only is not None and path.stem != only:
             continue
@@ -48,6 +51,8 @@ def constants_table(budget: int, only: str | None = None) -> None:
         t = time.perf_counter()
         rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=budget))
         t_r = time.perf_counter() - t
+        enc = arm.enclosures()
+        axis = {"m1": "M", "m2": "M", "m3": "M", "c_u": "Vm", "c_u_prime": "Vm", "g_u": "G", "L_g": "G"}
         rows = list(rig.named().items())
         rows += [
             (f"{k} {i + 1}", b) for k, bs in rig.feedforward.items() if k != "Fd_k" for i, b in enumerate(bs)
@@ -55,9 +60,13 @@ def constants_table(budget: int, only: str | None = None) -> None:
         for name, b in rows:
             gap = (1 - b.bound / b.sampled if name == "m1" else b.bound / b.sampled - 1) if b.sampled else 0.0
             st = stats.get(name.replace("_row", " row"))
+            key = axis.get(name)
+            # joint boxes are split; parameters are taken at the vertices of their polytopes (never split,
+            # docs/parameters.md): the vertex axis, and the length vertices it is made of
+            verts = f"{enc.vertex_counts[key]} ({enc.vertex_blocks[key]} l)" if key else "-"
             print(f"{spec.name:18s} {name:10s} {b.sampled:12.6g} {b.bound:12.6g} {100 * gap:8.3f} "
                   f"{st.boxes if st else '-':>8} {st.stopped if st else '-':>10} "
-                  f"{st.seconds if st else 0.0:7.2f}")
+                  f"{st.seconds if st else 0.0:7.2f} {verts:>16s}")
         print(f"{spec.name:18s} sampling {t_s:.1f} s, rigorous {t_r:.1f} s")
 
 

@@ -31,9 +31,9 @@ class BBSettings:
     tol : the relative gap ``bound / sampled - 1`` at which a search stops.
     max_boxes : THE budget, in boxes evaluated per constant: the search and so the certificate depend on the
         spec and these settings only, never on the machine's speed or load (the CLI's ``--budget``).
-        Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems need at most 37,563 boxes
+        Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems need at most 37,543 boxes
         (planar3-coulomb's c_u; every other constant at most 6,012): the default is over twice that. A box
-        costs what its arm makes it cost (two worker processes): planar3's c_u takes 18 s for its 37,563 boxes
+        costs what its arm makes it cost (two worker processes): planar3's c_u takes 18 s for its 37,543 boxes
         (0.5 ms each), so a 3-link search that does not converge stops after about 40 s; a 4-link c_u box
         costs about 20 ms (20,000 boxes in 410 s), so a 4-link c_u runs about 25 minutes at the default.
     max_seconds : a safety cap on wall-clock time per constant, above what the default budget takes on arms of

@@ -573,13 +573,13 @@ _BB = r"^\[certify\] rigorous: "
 _SIM = r"^\[certify\] simulation: "
 _P3 = {"spec.yaml": spec("planar3"), **_OLD_SET}
 _ONE = {"spec.yaml": spec("one"), **_OLD_SET}
-_P2 = {"spec.yaml": spec("p2-long-bb"), **_OLD_SET}
+_P3_LONG = {"spec.yaml": spec("p3-long-bb"), **_OLD_SET}
 _LONG_BB = ["spec.yaml", "--out", "out", "--tol", "0.0001", "--budget", "100000000"]
 _SIG = {"out": "out", "bound": 240.0}
 add("signal-sigterm-bb", "signal", "SIGTERM to certify during the branch and bound of planar3",
     ["spec.yaml", "--out", "out"], INTERRUPTED, files=_P3, signal=Signal(_BB, signal.SIGTERM), **_SIG)
 add("signal-sigint-bb", "signal", "SIGINT to the process group (Ctrl-C) during a long branch and bound",
-    _LONG_BB, INTERRUPTED, files=_P2, signal=Signal(_BB, signal.SIGINT, "group"), **_SIG)
+    _LONG_BB, INTERRUPTED, files=_P3_LONG, signal=Signal(_BB, signal.SIGINT, "group"), **_SIG)
 add("signal-sigterm-sim", "signal", "SIGTERM to certify during the simulation campaign",
     ["spec.yaml", "--out", "out"], INTERRUPTED, files=_ONE, signal=Signal(_SIM, signal.SIGTERM), **_SIG)
 add("signal-sigint-sim", "signal", "SIGINT to the process group during the simulation campaign",
@@ -590,7 +590,7 @@ add("signal-sigterm-group-sim", "signal", "SIGTERM to the whole group (a contain
     **_SIG)
 add("signal-sigkill-bb", "signal",
     "SIGKILL of the parent during a long branch and bound: workers gone within 5 s",
-    _LONG_BB, KILLED, files=_P2, signal=Signal(_BB, signal.SIGKILL), **_SIG)
+    _LONG_BB, KILLED, files=_P3_LONG, signal=Signal(_BB, signal.SIGKILL), **_SIG)
 add("signal-sigkill-sim", "signal", "SIGKILL of the parent during the campaign: workers gone within 5 s",
     ["spec.yaml", "--out", "out"], KILLED, files=_ONE, signal=Signal(_SIM, signal.SIGKILL), **_SIG)
 

@@ -77,11 +77,11 @@ BASES: dict[str, tuple[str, dict[str, Any]]] = {
         "trajectory": {"kind": "sinusoid", "amplitude": [0.5], "omega": [1.0]},
         "controller": {"alpha_range": [0.1, 50.0], "limits": {"kp_max": 400, "kv_max": 100}},
         "requirements": {"tracking_error": 0.1}, "simulation": _SMALL_SIM}),
-    # planar2 with given gains and an uncertain first length: a branch and bound that lasts (with a small
-    # --tol)
-    "p2-long-bb": ("planar2-payload", {
-        "robot.links[0].length": [0.45, 0.55],
-        "controller": {"alpha": 4.0, "Kp": [[100.0, 0.0], [0.0, 100.0]], "Kv": [[50.0, 0.0], [0.0, 50.0]]}}),
+    # planar3 with given gains: a branch and bound that lasts with a small --tol (a two-link arm with an
+    # uncertain length no longer does: its lengths are taken at vertices, and it converges in a second)
+    "p3-long-bb": ("planar3-coulomb", {
+        "controller": {"alpha": 4.0, "Kp": [[100.0, 0.0, 0.0], [0.0, 100.0, 0.0], [0.0, 0.0, 100.0]],
+                       "Kv": [[50.0, 0.0, 0.0], [0.0, 50.0, 0.0], [0.0, 0.0, 50.0]]}}),
 }
 
 _TOKEN = re.compile(r"\[(\d+)\]|([^.\[\]]+)")

@@ -346,9 +346,13 @@ class IntervalArm:
 
     @property
     def method_note(self) -> str:
-        if self.lengths_exact:
-            return ""
-        return f"; uncertain lengths at the {len(self.length_vertices)} vertices of (l, l^2)"
+        b, lay = self.arm.box, self.arm.layout
+        com = [j for part_ in (lay.com_x, lay.com_y) for j in lay.indices(part_)
+               if b.lo_exact[j] != b.hi_exact[j]]
+        notes = ["; centres of mass at the vertices of (c, |c|^2)"] if com else []
+        if not self.lengths_exact:
+            notes.append(f"; uncertain lengths at the {len(self.length_vertices)} vertices of (l, l^2)")
+        return "".join(notes)
 
     # --- regressors (coefficients of pi), any joint dims ----------------------------------------------
     def _lengths(self, kinematic: list[ival.Interval] | None) -> list[ival.Interval]:
