@@ -11,7 +11,7 @@ The budget is work, boxes per constant (`BBSettings.max_boxes`, the CLI's --budg
 what each constant needed to reach the tolerance (or the budget, when "stopped" says so): the measurement
 the default budget was chosen from.
 
-Usage: python benchmarks/constants_table.py [--budget BOXES] [--boxes N] [--only PROBLEM]
+Usage: python benchmarks/constants_table.py [--budget BOXES] [--boxes N] [--only PROBLEM] [--spec FILE ...]
 """
 
 from __future__ import annotations
@@ -35,10 +35,11 @@ IV = Backend(ival.cos, ival.sin, lambda x: ival.Interval(float(x), float(x)))
 ARB = Backend(lambda x: x.cos(), lambda x: x.sin(), lambda x: arb(x))
 
 
-def constants_table(budget: int, only: str | None = None) -> None:
+def constants_table(budget: int | None, only: str | None = None, specs: list[str] | None = None) -> None:
     print(f"{'problem':18s} {'constant':10s} {'sampled':>12s} {'bound':>12s} {'gap %':>8s} {'boxes':>8s} "
           f"{'stopped':>10s} {'time s':>7s} {'vertices':>16s}")
-    for path in sorted((ROOT / "problems").glob("*.yaml")):
+    paths = [Path(p) for p in specs] if specs else sorted((ROOT / "problems").glob("*.yaml"))
+    for path in paths:
         if only is not None and path.stem != only:
             continue
         spec = load_spec(path)
@@ -49,7 +50,8 @@ def constants_table(budget: int, only: str | None = None) -> None:
         sampled = estimate_constants(spec, arm, tr, op, budget=Budget())
         t_s = time.perf_counter() - t
         t = time.perf_counter()
-        rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=budget))
+        settings = BBSettings.default_for(spec.robot.n) if budget is None else BBSettings(max_boxes=budget)
+        rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=settings)
         t_r = time.perf_counter() - t
         enc = arm.enclosures()
         axis = {"m1": "M", "m2": "M", "m3": "M", "c_u": "Vm", "c_u_prime": "Vm", "g_u": "G", "L_g": "G"}
@@ -99,7 +101,7 @@ def throughput(boxes: int) -> None:
     print(f"  ratio ival / arb:          {t_arb / t_iv:12.1f} x")
 
 
-def parallel(problem: str, budget: int) -> None:
+def parallel(problem: str, budget: int | None) -> None:
     """The same enclosures with the branch and bound's batches evaluated in 1 and in 2 processes."""
     spec = load_spec(ROOT / "problems" / f"{problem}.yaml")
     arm = manipulator_for(spec.robot)
@@ -110,7 +112,9 @@ def parallel(problem: str, budget: int) -> None:
     for w in (1, 2):
         t = time.perf_counter()
         rig, _ = rigorous_constants(
-            spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=budget, workers=w)
+            spec, arm, tr, op, sampled,
+            settings=BBSettings.default_for(spec.robot.n, workers=w) if budget is None
+            else BBSettings(max_boxes=budget, workers=w)
         )
         times[w] = time.perf_counter() - t
     print(f"\nrigorous constants of {problem}: 1 process {times[1]:.1f} s, 2 processes {times[2]:.1f} s, "
@@ -119,13 +123,16 @@ def parallel(problem: str, budget: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--budget", type=int, default=BBSettings().max_boxes,
-                    help="branch-and-bound boxes per constant (as the CLI's --budget)")
+    ap.add_argument("--budget", type=int, default=None,
+                    help="branch-and-bound boxes per constant (as the CLI's --budget; default as the CLI's)")
     ap.add_argument("--boxes", type=int, default=20_000, help="boxes of the throughput comparison")
     ap.add_argument("--only", default=None, help="one problem (file stem) of the table; skips the rest")
+    ap.add_argument("--spec", action="append", default=None,
+                    help="a spec file instead of the shipped problems (repeatable; skips the rest), e.g. "
+                         "benchmarks/arms/three-com-length.yaml")
     args = ap.parse_args()
-    constants_table(args.budget, args.only)
-    if args.only is None:
+    constants_table(args.budget, args.only, args.spec)
+    if args.only is None and args.spec is None:
         throughput(args.boxes)
         parallel("planar3-coulomb", args.budget)
 

@@ -1,0 +1,46 @@
+# planar3-coulomb with a fourth link (0.2 m, 0.5 kg +-10 %): the four-link case of issue 10, not certified
+# yet. `python benchmarks/constants_table.py --spec benchmarks/arms/four-link.yaml`
+name: four
+description: three-link arm in a vertical plane with Coulomb friction and joint limits
+robot:
+  kind: planar
+  gravity: 9.81
+  links:
+  - length: 0.4
+    mass: {nominal: 3.0, rel: 0.1}
+    com: 0.2
+    inertia: 0.04
+  - length: 0.35
+    mass: {nominal: 2.0, rel: 0.1}
+    com: 0.175
+    inertia: 0.0204
+  - length: 0.25
+    mass: {nominal: 1.0, rel: 0.1}
+    com: 0.125
+    inertia: 0.0052
+  - length: 0.2
+    mass: {nominal: 0.5, rel: 0.1}
+    com: 0.1
+    inertia: 0.0017
+  payload:
+    mass: [0.0, 0.5]
+  joint_limits:
+  - [-2.6, 2.6]
+  - [-2.6, 2.6]
+  - [-2.6, 2.6]
+  - [-2.6, 2.6]
+  friction:
+    viscous: [0.2, 0.2, 0.1, 0.1]
+    coulomb: [0.5, 0.3, 0.2, 0.1]
+    disturbance: 0.1
+trajectory:
+  kind: sinusoid
+  amplitude: [0.6, 0.5, 0.4, 0.3]
+  omega: [0.8, 1.0, 1.2, 1.4]
+  offset: [0.3, 0.5, 0.2, 0.1]
+controller:
+  alpha_range: [0.1, 50.0]
+  limits: {kp_max: 600, kv_max: 150}
+initial_error: 0.05
+requirements: {tracking_error: 0.1}
+simulation: {duration: 10.0, runs: 64, seed: 0}
