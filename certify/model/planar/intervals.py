@@ -121,16 +121,8 @@ def square_shift(shift, pi: ival.Interval, n: int) -> ival.Interval:
 
 
 def combine(Y: ival.Interval, w: ival.Interval) -> ival.Interval:
-    """``sum_{i,p} w[v, i, p] Y[N, i, p, ...]`` -> (N, V, ...)."""
-    n_links, n_p = Y.shape[1], Y.shape[2]
-    extra = Y.shape[3:]
-    acc = None
-    for i in range(n_links):
-        for p in range(n_p):
-            wi = w[:, i, p]
-            term = Y[:, None, i, p] * wi[(None, slice(None)) + (None,) * len(extra)]
-            acc = term if acc is None else acc + term
-    return acc
+    """``sum_{i,p} w[v, i, p] Y[N, i, p, ...]`` -> (N, V, ...): `combine_sel`, every box at every vertex."""
+    return combine_sel(_one(Y), w[None])
 
 
 def _stack(parts: list[ival.Interval]) -> ival.Interval:
@@ -153,8 +145,8 @@ def combine_sel(Y: ival.Interval, w: ival.Interval) -> ival.Interval:
 def _assemble(Ys, adds, w, shifts, vertices, full=combine, sel=combine_sel) -> ival.Interval:
     """One quantity over its vertex axis, block-major: block b (a length vertex; one block with exact
     lengths) contributes ``full(Ys[b], w) + adds[b] + shifts[b]`` for every row of w (adds (N, 1, ...) do not
-    depend on the vertex, shifts (Vw, ...) do; either may be None). With ``vertices`` (N, W), only those
-    entries of the axis, each box its own: the same numbers, (N, W, ...)."""
+    depend on the vertex, shifts (Vw, ...) do; either may be None). With ``vertices`` (N, W) of a single
+    block, only those entries, each box its own: the same numbers, (N, W, ...)."""
     if vertices is None:
         parts = []
         for b, Y in enumerate(Ys):
@@ -165,19 +157,10 @@ def _assemble(Ys, adds, w, shifts, vertices, full=combine, sel=combine_sel) -> i
                 x = x + shifts[b][None]
             parts.append(x)
         return _cat(parts)
-    vertices = np.asarray(vertices)
-    block, j = np.divmod(vertices, w.shape[0])
-    rows = np.arange(len(vertices))[:, None]
-    if len(Ys) == 1:
-        Ysel = ival.Interval(np.asarray(Ys[0].inf)[:, None], np.asarray(Ys[0].sup)[:, None])
-    else:
-        Ysel = _stack(Ys)[block, rows]
-    x = sel(Ysel, w[j])
-    if adds is not None:
-        x = x + _stack(adds)[block, rows, 0]
-    if shifts is not None:
-        x = x + _stack(shifts)[block, j]
-    return x
+    # a selection is one block's (with length vertices each box takes its own through `IntervalArm._rows`)
+    if len(Ys) != 1 or adds is not None or shifts is not None:
+        raise InternalError("vertices of one block only: length vertices go through IntervalArm._rows")
+    return sel(_one(Ys[0]), w[np.asarray(vertices)])
 
 
 def christoffel(dY: ival.Interval) -> ival.Interval:
@@ -200,18 +183,9 @@ def christoffel(dY: ival.Interval) -> ival.Interval:
 
 
 def vm_at(c: ival.Interval, w: ival.Interval, X: np.ndarray) -> ival.Interval:
-    """``Vm(x)_kj = sum_{link,p} w[v,link,p] sum_i c[N,link,p,i,j,k] x_i`` -> (N, V, corners, k, j)."""
-    n = c.shape[3]
-    acc = None
-    for i in range(n):
-        xi = point(X[:, :, i])  # (N, K)
-        ci = c[:, :, :, i]  # (N, link, p, j, k)
-        # combine parameters first: (N, V, j, k)
-        cv = combine(ci, w)
-        term = cv[:, :, None] * xi[:, None, :, None, None]  # (N, V, K, j, k)
-        acc = term if acc is None else acc + term
-    # transpose (j, k) -> (k, j)
-    return ival.Interval(np.swapaxes(acc.inf, -1, -2), np.swapaxes(acc.sup, -1, -2))
+    """``Vm(x)_kj = sum_{link,p} w[v,link,p] sum_i c[N,link,p,i,j,k] x_i`` -> (N, V, corners, k, j):
+    `vm_at_sel`, every box at every vertex."""
+    return vm_at_sel(_one(c), w[None], X)
 
 
 def _one(Y: ival.Interval) -> ival.Interval:
@@ -342,7 +316,7 @@ class IntervalArm:
     @property
     def vertex_count(self) -> int:
         """The vertices of M's axis (Vm's and G's have no more)."""
-        return int(self.pv.pi.shape[0]) * max(1, len(self.length_vertices))
+        return self.vertex_counts["M"]
 
     @property
     def method_note(self) -> str:

@@ -159,8 +159,9 @@ def parameter_vertices(arm: PlanarArm) -> ParameterVertices:
         else:  # (c, |c|^2) over a polytope containing the paraboloid over the com box, times (m, I)
             cands = com_vertices(m, cx, cy, I)
         groups.append(cands)
-        if cx[0] == cx[1] and cy[0] == cy[1]:  # one candidate per end of m (they run over I's ends inside)
-            firsts.append([c[:3] for c in cands[:: len(_ends(*I))]])
+        if cx[0] == cx[1] and cy[0] == cy[1]:  # (m, m cx, m cy) at the ends of m, as in cands
+            ecx, ecy = enclose(cx[0]), enclose(cy[0])
+            firsts.append([[em, em * ecx, em * ecy] for em in map(enclose, _ends(*m))])
         else:
             corners = dict.fromkeys((mm, mm * x, mm * y) for mm in _ends(*m) for x in _ends(*cx)
                                     for y in _ends(*cy))

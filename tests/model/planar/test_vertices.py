@@ -77,3 +77,40 @@ def test_the_check_can_fail_without_the_tangents_vertex():
     x = 0.2
     assert _distance(chord, np.array([x, 0.0, x * x])) > 1e-3  # the chord is (b - a)^2 / 4 = 0.01 above
     assert _in_hull(np.array([[float(v) for v in p] for p in lower]), np.array([x, 0.0, x * x]), 1e-12)
+
+
+def test_a_length_vertex_is_the_affine_extension_of_M_in_l_and_l_squared():
+    """M is affine in (l, s = l^2): at the triangle's third vertex ((a + b)/2, a b) it must equal the affine
+    extension of the true M, 2 M(m) - (M(a) + M(b)) / 2 (M quadratic in l), which the float dynamics give
+    independently of the interval face's shift. The check can fail: without the shift the vertex is M(m)."""
+    from certify.model import manipulator_for
+    from certify.spec import parse_spec
+
+    spec = parse_spec("""
+name: lengths
+robot:
+  kind: planar
+  gravity: 9.81
+  links:
+    - {length: [0.45, 0.55], mass: 2.0, com: 0.25, inertia: 0.04}
+    - {length: 0.4, mass: 1.5, com: 0.2, inertia: 0.02}
+  payload: {mass: 0.5}
+trajectory: {kind: sinusoid, amplitude: [0.5, 0.5], omega: [1.0, 1.0]}
+controller: {alpha: 2.0, Kp: [[100, 0], [0, 100]], Kv: [[20, 0], [0, 20]]}
+""")
+    arm = manipulator_for(spec.robot)
+    enc = arm.enclosures()
+    assert enc.vertex_blocks["M"] == 3 and enc.vertex_count == 3
+    q2 = 0.7
+    M = enc.M(np.array([[q2]]), np.array([[q2]]))[0]  # (3, 2, 2): l = a, b, and the third vertex
+
+    def true(l1):
+        th = arm.theta_k.copy()
+        th[0] = l1
+        return arm.M(np.array([0.3, q2]), th)
+
+    a, b = 0.45, 0.55
+    expected = [true(a), true(b), 2 * true((a + b) / 2) - (true(a) + true(b)) / 2]
+    for v, e in enumerate(expected):
+        assert np.all(M.inf[v] - 1e-12 <= e) and np.all(e <= M.sup[v] + 1e-12), (v, e, M.inf[v], M.sup[v])
+    assert not np.allclose(expected[2], true((a + b) / 2), atol=1e-6)  # the shift is not negligible here
