@@ -1,11 +1,20 @@
-"""Forked worker pools, shared by the stages that compute in parallel (branch and bound, simulation).
+"""Forked worker processes, shared by the stages that compute in parallel (branch and bound, simulation).
 
-Fork (Linux) lets workers inherit the closures they run, which cannot be pickled. Signals: Ctrl-C reaches
-the whole process group, and only the parent should answer it (it terminates the pool and says
-"interrupted"), so workers ignore SIGINT; SIGTERM is what `Pool.terminate` sends them, so they take its
-default action (end at once, silently) rather than the parent's handler, which they would inherit. A worker
-never outlives the parent: it asks the kernel (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``) to kill it when the
-parent dies, however the parent dies (SIGKILL included), and ends at once if the parent is already gone.
+Fork (Linux) lets workers inherit the closures they run, which cannot be pickled. Each worker talks to the
+parent over its own socket pair and nothing else: no lock or queue is shared between processes, so ending
+the workers can never wait on one a dead worker still holds. (``multiprocessing.Pool`` shares a lock on its
+task queue, which an idle worker holds while it waits; its ``terminate()`` acquires that lock and hangs for
+ever when the worker holding it died, CPython issues #96062 and #78178, which is how a SIGTERM to certify
+once left it hanging in a branch and bound.) Teardown is SIGKILL and ``waitpid``, signals held meanwhile:
+nothing a worker does can delay it.
+
+Signals: Ctrl-C reaches the whole process group, and only the parent should answer it (it ends the workers
+and says "interrupted"), so workers ignore SIGINT; SIGTERM takes its default action in a worker (end at once,
+silently) rather than the parent's handler, which it would inherit. A worker that is ended by SIGINT or
+SIGTERM from outside (a container stop signals the whole group) interrupts the parent's call as Ctrl-C does;
+one that dies otherwise (the kernel's OOM killer, a crash) is an `InternalError`. A worker never outlives the
+parent: it asks the kernel (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``) to kill it when the parent dies,
+however the parent dies (SIGKILL included), and ends at once if the parent is already gone.
 """
 
 from __future__ import annotations
@@ -16,11 +25,17 @@ import multiprocessing as mp
 import os
 import signal
 import sys
+import traceback
 from collections.abc import Callable, Iterable, Iterator
+from multiprocessing.connection import wait
+from typing import NoReturn
 
-__all__ = ["Forked", "can_fork", "fork_pool"]
+from .errors import InternalError
+
+__all__ = ["Forked", "can_fork"]
 
 _PR_SET_PDEATHSIG = 1
+_HELD = {signal.SIGINT, signal.SIGTERM}
 
 
 def can_fork() -> bool:
@@ -28,7 +43,7 @@ def can_fork() -> bool:
 
 
 def _die_with(parent: int) -> None:
-    """Be killed when ``parent`` dies (Linux); elsewhere the pool's own cleanup is all there is."""
+    """Be killed when ``parent`` dies (Linux); elsewhere the parent's own cleanup is all there is."""
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
     if os.getppid() != parent:  # the parent died before the request took effect
@@ -38,8 +53,8 @@ def _die_with(parent: int) -> None:
 class _WhileParentLives:
     """A worker's stderr that says nothing once its parent is gone: a parent killed outright closes the
     pipes first and signals its workers after (the kernel's order), so a worker can meet the closed pipe,
-    and multiprocessing would print "Process ForkPoolWorker-N:" and a traceback on the user's terminal in
-    the moment before the signal kills it. A task's own errors reach the parent through the pool, not here."""
+    and multiprocessing would print "Process ForkProcess-N:" and a traceback on the user's terminal in the
+    moment before the signal kills it. A task's own errors reach the parent over the socket, not here."""
 
     def __init__(self, stream, parent: int):
         self._stream, self._parent = stream, parent
@@ -53,73 +68,191 @@ class _WhileParentLives:
         return getattr(self._stream, name)
 
 
-_HELD = {signal.SIGINT, signal.SIGTERM}
+class WorkerTraceback(Exception):
+    """Where in a worker a task's exception was raised (attached as the re-raised exception's cause)."""
 
 
-def _worker_init(parent: int, mask: set) -> None:
+def _portable(exc: BaseException) -> BaseException:
+    """``exc`` if it survives pickling, else a RuntimeError that names it."""
+    import pickle
+
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:
+        return RuntimeError(f"{exc.__class__.__name__}: {exc}")
+
+
+def _serve(conn, key: int, parent: int, mask: set) -> None:
+    """A worker: run ``_TASKS[key]`` on each ``(index, args)`` received, send ``(index, ok, value, trace)``
+    back, until the parent sends None or goes away."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     sys.stderr = _WhileParentLives(sys.stderr, parent)
     _die_with(parent)
     signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # held since the fork: a Ctrl-C now meets SIG_IGN
-
-
-def fork_pool(workers: int):
-    """A ``multiprocessing.Pool`` of ``workers`` forked processes that leave signals to the parent and die
-    with it."""
-    # SIGINT and SIGTERM are held while the workers are forked: a Ctrl-C in the moment between a worker's
-    # fork and its initializer would otherwise meet Python's own handler there (a KeyboardInterrupt
-    # traceback from the worker); held, it waits in the parent and is raised there once the pool exists
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
-    try:
-        return mp.get_context("fork").Pool(workers, initializer=_worker_init, initargs=(os.getpid(), old))
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+    fn = _TASKS[key]
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            return
+        if msg is None:
+            return
+        index, args = msg
+        try:
+            reply = (index, True, fn(*args), "")
+            conn.send(reply)  # pickled before anything is written: an unpicklable value sends nothing
+        except Exception as exc:
+            conn.send((index, False, _portable(exc), traceback.format_exc()))
 
 
 # what forked workers run: closures cannot be pickled, but fork inherits them
 _TASKS: dict[int, Callable] = {}
 
 
-def _run_task(key: int, args: tuple):
-    return _TASKS[key](*args)
+class _Worker:
+    def __init__(self, process, conn):
+        self.process, self.conn = process, conn
 
 
 class Forked:
     """``fn`` (any callable, closures included) run over argument tuples in forked worker processes, as a
-    context manager; the pool starts on the first call, so work that stays small never forks.
+    context manager; the workers start on the first call, so work that stays small never forks.
 
     The one place the forked-worker context lives: ``fn`` is registered before the fork (the workers inherit
-    it) and forgotten when the pool ends.
+    it) and forgotten when the workers end. A call that does not run to its end (an exception in a task, an
+    interruption, a consumer that stops reading `imap`) ends the workers, so no result of it can reach a later
+    call; the next call starts new ones.
     """
 
     def __init__(self, fn: Callable, workers: int):
-        self.fn, self.workers, self.pool, self.key = fn, workers, None, id(self)
+        self.fn, self.workers, self.key = fn, workers, id(self)
+        self._procs: list[_Worker] | None = None
+
+    @property
+    def pool(self) -> list[int] | None:
+        """The workers' process ids while they run (None before the first call and after the end)."""
+        return None if self._procs is None else [w.process.pid for w in self._procs]
 
     def __enter__(self) -> Forked:
         return self
 
     def __exit__(self, *exc) -> None:
-        if self.pool is not None:
-            self.pool.terminate()
-            self.pool.join()
-            self.pool = None
-        _TASKS.pop(self.key, None)
+        self._stop()
 
-    def _pool(self):
-        if self.pool is None:
-            _TASKS[self.key] = self.fn
-            self.pool = fork_pool(self.workers)
-        return self.pool
+    def _start(self) -> list[_Worker]:
+        if self._procs is not None:
+            return self._procs
+        _TASKS[self.key] = self.fn
+        ctx = mp.get_context("fork")
+        # SIGINT and SIGTERM are held while the workers are forked: a Ctrl-C in the moment between a worker's
+        # fork and its first lines would otherwise meet Python's own handler there (a KeyboardInterrupt
+        # traceback from the worker); held, it waits in the parent and is raised there once all exist
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+        procs: list[_Worker] = []
+        try:
+            for _ in range(self.workers):
+                mine, theirs = ctx.Pipe(duplex=True)
+                p = ctx.Process(target=_serve, args=(theirs, self.key, os.getpid(), old), daemon=True)
+                p.start()
+                theirs.close()  # the worker's end lives in the worker only: its death is an EOF here
+                procs.append(_Worker(p, mine))
+        finally:
+            self._procs = procs  # before the signals are let through: whatever was forked will be ended
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        return procs
+
+    def _stop(self) -> None:
+        procs, self._procs = self._procs, None
+        if procs is not None:
+            _end(procs)
+        _TASKS.pop(self.key, None)
 
     def map(self, args: Iterable[tuple]) -> list:
         """``[fn(*a) for a in args]``, in order, over the workers."""
-        return self._pool().starmap(_run_task, [(self.key, tuple(a)) for a in args])
+        out: dict[int, object] = {}
+        for i, value in self._each(args):
+            out[i] = value
+        return [out[i] for i in range(len(out))]
 
     def imap(self, args: Iterable[tuple]) -> Iterator:
         """The same lazily, in order: results arrive as the workers finish them (for progress)."""
-        return self._pool().imap(_call_packed, [(self.key, tuple(a)) for a in args])
+        ready: dict[int, object] = {}
+        nxt = 0
+        for i, value in self._each(args):
+            ready[i] = value
+            while nxt in ready:
+                yield ready.pop(nxt)
+                nxt += 1
+
+    def _each(self, args: Iterable[tuple]) -> Iterator[tuple[int, object]]:
+        """``(index, fn(*a))`` for each argument tuple, in the order the workers finish them; each worker
+        holds at most one task, so neither side ever waits on a full socket the other is not reading."""
+        todo = enumerate(args)
+        busy: dict[object, _Worker] = {}
+        finished = False
+        try:
+            for w in self._start():
+                if not _give(w, todo):
+                    break
+                busy[w.conn] = w
+            while busy:
+                for conn in wait(list(busy)):
+                    w = busy.pop(conn)
+                    index, ok, value, trace = _receive(w)
+                    if not ok:
+                        raise value from WorkerTraceback(trace)
+                    yield index, value
+                    if _give(w, todo):
+                        busy[w.conn] = w
+            finished = True
+        finally:
+            if not finished:  # an error, an interruption, or a consumer that stopped early
+                self._stop()
 
 
-def _call_packed(packed: tuple[int, tuple]):
-    return _run_task(*packed)
+def _give(w: _Worker, todo: Iterator) -> bool:
+    item = next(todo, None)
+    if item is None:
+        return False
+    try:
+        w.conn.send((item[0], tuple(item[1])))
+    except OSError:  # its end is closed: the worker is gone
+        _lost(w)
+    return True
+
+
+def _receive(w: _Worker) -> tuple:
+    try:
+        return w.conn.recv()
+    except (EOFError, OSError):
+        _lost(w)
+
+
+def _lost(w: _Worker) -> NoReturn:
+    """Say why a worker's socket closed under a task."""
+    w.process.join(5)  # it closed its end: it has ended, or is about to
+    code = w.process.exitcode
+    if code in (-signal.SIGINT, -signal.SIGTERM):
+        raise KeyboardInterrupt  # stopped from outside (a signal to the whole group): an interruption
+    how = "still running" if code is None else (f"killed by signal {-code}" if code < 0 else f"exit {code}")
+    raise InternalError(f"a worker process (pid {w.process.pid}) ended in the middle of a task ({how}); "
+                        "the question is undecided")
+
+
+def _end(procs: list[_Worker]) -> None:
+    """SIGKILL every worker and reap it, signals held: a second Ctrl-C cannot cut this short, and a worker
+    cannot delay it (a killed process is reaped at once)."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    try:
+        for w in procs:
+            with contextlib.suppress(OSError, ValueError):
+                w.process.kill()
+        for w in procs:
+            with contextlib.suppress(OSError, ValueError, AssertionError):
+                w.process.join()
+            with contextlib.suppress(OSError):
+                w.conn.close()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)

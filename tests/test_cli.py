@@ -207,7 +207,7 @@ def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
     err = "".join(lines) + err
     assert p.returncode == 3, err[-2000:]
     assert "certify: interrupted" in err
-    assert "Traceback" not in err and "ForkPoolWorker" not in err and "KeyboardInterrupt" not in err
+    assert not any(w in err for w in ("Traceback", "ForkPoolWorker", "ForkProcess", "KeyboardInterrupt"))
     assert not out.exists()
 
 

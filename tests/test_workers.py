@@ -57,7 +57,7 @@ def test_an_orphaned_worker_says_nothing(capsys):
     alive = _WhileParentLives(sys.stderr, os.getppid())
     assert alive.write("shown\n") == 6
     orphan = _WhileParentLives(sys.stderr, os.getppid() + 1)  # not our parent: as if ours had died
-    assert orphan.write("Process ForkPoolWorker-2:\n") == 26
+    assert orphan.write("Process ForkProcess-2:\n") == 23
     orphan.flush()
     assert capsys.readouterr().err == "shown\n"
 
@@ -76,3 +76,76 @@ def test_workers_ignore_ctrl_c_from_birth_and_the_parent_keeps_its_handlers():
         assert pids and all(ignores(p, signal.SIGINT) for p in pids)
         assert signal.pthread_sigmask(signal.SIG_BLOCK, set()) == before
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+@pytest.mark.skipif(not can_fork(), reason="no fork on this platform")
+def test_ending_never_waits_on_a_dead_worker():
+    """Workers killed while idle (SIGTERM to the group kills them too) must not hang the end of the work:
+    multiprocessing.Pool's terminate() waits for ever on a task-queue lock an idle worker holds when it is
+    killed (CPython #96062), which once hung certify in a branch and bound. Run in a subprocess, so a hang
+    fails the test at its timeout instead of hanging the suite."""
+    import subprocess
+    import sys
+
+    script = (
+        "import os, signal\n"
+        "from certify.workers import Forked\n"
+        "with Forked(lambda x: x, 2) as f:\n"
+        "    assert f.map([(1,), (2,), (3,)]) == [1, 2, 3]\n"
+        "    for pid in f.pool:\n"
+        "        os.kill(pid, signal.SIGKILL)\n"
+        "        os.waitid(os.P_PID, pid, os.WEXITED | os.WNOWAIT)\n"
+        "print('ended')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and done.stdout == "ended\n", done.stderr
+
+
+@pytest.mark.skipif(not can_fork(), reason="no fork on this platform")
+def test_a_worker_that_dies_under_a_task_is_an_error_not_a_hang():
+    """A worker killed outright under a task (the OOM killer) is an InternalError naming the signal; one
+    ended by SIGTERM from outside (a container stop) interrupts the call as Ctrl-C does. Either way the
+    workers are ended and reaped, and the next call starts new ones."""
+    import signal
+
+    from certify.errors import InternalError
+
+    def fn(i, sig):
+        if i == 1:
+            os.kill(os.getpid(), sig)
+        return i
+
+    with Forked(fn, 2) as forked:
+        with pytest.raises(InternalError, match="killed by signal 9"):
+            forked.map([(i, signal.SIGKILL) for i in range(4)])
+        assert forked.pool is None and forked.key not in workers._TASKS
+        with pytest.raises(KeyboardInterrupt):
+            list(forked.imap((i, signal.SIGTERM) for i in range(4)))
+        assert forked.pool is None
+        assert forked.map([(i, 0) for i in (0, 2, 3)]) == [0, 2, 3]
+
+
+@pytest.mark.skipif(not can_fork(), reason="no fork on this platform")
+def test_a_consumer_that_stops_early_ends_the_workers():
+    """Results still in flight from an abandoned `imap` can never reach a later call: stopping early ends
+    the workers, and the next call gets its own answers."""
+    from tests._procs import children
+
+    with Forked(lambda i: i * i, 2) as forked:
+        lazy = forked.imap((i,) for i in range(50))
+        assert next(lazy) == 0
+        pids = forked.pool
+        lazy.close()
+        assert forked.pool is None and not set(pids) & set(children(os.getpid()))
+        assert forked.map([(i,) for i in range(5)]) == [0, 1, 4, 9, 16]
+
+
+@pytest.mark.skipif(not can_fork(), reason="no fork on this platform")
+def test_a_task_error_carries_the_workers_traceback():
+    def fn(i):
+        return {"one": 1}[i]
+
+    with pytest.raises(KeyError) as info, Forked(fn, 2) as forked:
+        forked.map([("one",), ("two",)])
+    assert isinstance(info.value.__cause__, workers.WorkerTraceback)
+    assert "return {\"one\": 1}[i]" in str(info.value.__cause__)

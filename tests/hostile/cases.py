@@ -580,6 +580,9 @@ add("signal-sigterm-bb", "signal", "SIGTERM to certify during the branch and bou
     ["spec.yaml", "--out", "out"], INTERRUPTED, files=_P3, signal=Signal(_BB, signal.SIGTERM), **_SIG)
 add("signal-sigint-bb", "signal", "SIGINT to the process group (Ctrl-C) during a long branch and bound",
     _LONG_BB, INTERRUPTED, files=_P3_LONG, signal=Signal(_BB, signal.SIGINT, "group"), **_SIG)
+add("signal-sigterm-group-bb", "signal",
+    "SIGTERM to the whole group (a container stop) during a branch and bound (its workers die too)",
+    _LONG_BB, INTERRUPTED, files=_P3_LONG, signal=Signal(_BB, signal.SIGTERM, "group"), **_SIG)
 add("signal-sigterm-sim", "signal", "SIGTERM to certify during the simulation campaign",
     ["spec.yaml", "--out", "out"], INTERRUPTED, files=_ONE, signal=Signal(_SIM, signal.SIGTERM), **_SIG)
 add("signal-sigint-sim", "signal", "SIGINT to the process group during the simulation campaign",

@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 OUTPUT_NAMES = ("certificate.json", "report.md", "report.html", "simulation.rrd", "counterexample.json")
-FORBIDDEN = ("Traceback", "BrokenPipe", "KeyboardInterrupt", "ForkPoolWorker")
+FORBIDDEN = ("Traceback", "BrokenPipe", "KeyboardInterrupt", "ForkPoolWorker", "ForkProcess")
 
 
 # ---------------------------------------------------------------------------------------------------------
