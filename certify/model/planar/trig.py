@@ -93,32 +93,65 @@ class TrigBasisM:
         return _trig_basis(self.pairs, self.n, qlo, qhi, dims)
 
     def lambda_min_lower(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int],
-                         vertices: np.ndarray | None = None) -> np.ndarray:
+                         vertices: np.ndarray | None = None, second_order: bool = True) -> np.ndarray:
         """Lower bounds of lambda_min(M(q, pi_v)) over each box, for every vertex: (N, V); at ``vertices``
-        (N, W) when given, (N, W)."""
+        (N, W) when given, (N, W). The larger of two: the interval form below, and (``second_order``) the
+        second-order form of `_second_order`.
+
+        ``T = W' M W`` (W the midpoint's eigenvectors, smallest last) is enclosed twice and intersected: by
+        the basis functions' enclosures over the box, and by the mean-value form ``T(q_c) + sum_j [-w_j, w_j]
+        dT/dq_j(Q)``, whose excess is second order in the box's width everywhere (the first form's is first
+        order where the basis functions are not stationary). Both are float sums as mid +- rad, each
+        rounding bounded a priori (Higham, Accuracy and Stability, section 3.5)."""
         n, nb = self.n, self.nb
+        eps = np.finfo(float).eps
         bq = self.basis(qlo, qhi, dims)  # nb intervals (N,)
-        bm = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (N, nb) approximate midpoint values
+        bc = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (N, nb)
+        br = np.stack([(b.sup - b.inf) / 2 for b in bq], -1) * (1 + 4 * eps)
         K = self.K[None] if vertices is None else self.K[np.asarray(vertices)]  # (1 or N, V or W, k, l, nb)
-        Kmid = (K.inf + K.sup) / 2
-        Mmid = np.einsum("nb,nvklb->nvkl", bm, np.broadcast_to(Kmid, (len(bm),) + Kmid.shape[1:]))
-        _, W = np.linalg.eigh(Mmid)
-        W = W[..., ::-1]  # largest eigen-direction first, smallest last
-        Wp = point(W)
-        # P[n, v, i, j, beta] = w_i' K_beta w_j, then T_ij = sum_beta b_beta P_ij,beta
-        T = [[None] * n for _ in range(n)]
-        for i in range(n):
-            for j in range(i, n):
-                acc = None
-                for beta in range(nb):
-                    coef = None
-                    for k in range(n):
-                        for l in range(n):
-                            t = Wp[..., k, i] * K[:, :, k, l, beta] * Wp[..., l, j]
-                            coef = t if coef is None else coef + t
-                    term = coef * bq[beta][:, None]
-                    acc = term if acc is None else acc + term
-                T[i][j] = T[j][i] = acc
+        Kc = (K.inf + K.sup) / 2
+        Kr = (K.sup - K.inf) / 2 * (1 + 4 * eps)
+        Kc = np.broadcast_to(Kc, (len(bc),) + Kc.shape[1:])
+        Kr = np.broadcast_to(Kr, Kc.shape)
+        qc = (qlo + qhi) / 2
+        b0 = self.basis(qc, qc, dims)
+        c0 = np.stack([(b.inf + b.sup) / 2 for b in b0], -1)
+        r0 = np.stack([(b.sup - b.inf) / 2 for b in b0], -1) * (1 + 4 * eps)
+        lam, W = np.linalg.eigh(np.einsum("nb,nvklb->nvkl", c0, Kc, optimize=True))
+        W = np.ascontiguousarray(W[..., ::-1])  # largest eigen-direction first, smallest last
+        lam = lam[..., ::-1]
+        aW = np.abs(W)
+        # P_beta = W' K_beta W (n^2 + 2 roundings per entry), then T = sum_beta b_beta P_beta (nb + 2)
+        k1 = n * n + 2
+        g1 = k1 * eps / (1 - k1 * eps)
+        Pm = np.einsum("nvki,nvklb,nvlj->nvbij", W, Kc, W, optimize=True)
+        Pr = np.einsum("nvki,nvklb,nvlj->nvbij", aW, Kr + g1 * np.abs(Kc), aW, optimize=True)
+        Pr = Pr * (1 + 2 * k1 * eps)
+        k2 = nb + 2
+        g2 = k2 * eps / (1 - k2 * eps)
+        absP = np.abs(Pm)
+        spread = Pr + g2 * absP
+
+        def form(c: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            m = np.einsum("nb,nvbij->nvij", c, Pm, optimize=True)
+            rad = np.einsum("nb,nvbij->nvij", np.abs(c), spread, optimize=True)
+            rad = rad + np.einsum("nb,nvbij->nvij", r, absP + Pr, optimize=True)
+            return m, rad * (1 + 2 * k2 * eps)
+
+        Tm, Tr = form(bc, br)
+        Cm, Cr = form(c0, r0)
+        half = np.maximum((point(qhi) - point(qc)).sup, (point(qc) - point(qlo)).sup)  # (N, d)
+        maps = _derivative_maps(self.pairs, nb, dims)
+        second = _second_order(Pm, Pr, W, (bc, br), (c0, r0), half, maps) if second_order else -np.inf
+        g3 = (2 * len(dims) + 4) * eps / (1 - (2 * len(dims) + 4) * eps)
+        for jj, D in enumerate(maps):
+            Dm, Dr = form(bc @ D.T, br @ np.abs(D).T)  # d b / d q_j over the box (D: entries 0/+-1, exact)
+            Cr = Cr + half[:, jj][:, None, None, None] * (np.abs(Dm) + Dr) * (1 + g3)
+        Cr = Cr * (1 + 2 * g3) + 1e-300
+        Tr = Tr + 1e-300
+        lo = np.maximum((point(Tm) - point(Tr)).inf, (point(Cm) - point(Cr)).inf)
+        hi = np.minimum((point(Tm) + point(Tr)).sup, (point(Cm) + point(Cr)).sup)
+        T = [[ival.Interval(lo[..., i, j], hi[..., i, j]) for j in range(n)] for i in range(n)]
         # candidate shifts: T_nn's lower end minus the second-order effect of the off-diagonal terms
         last = n - 1
         s = T[last][last].inf
@@ -136,8 +169,84 @@ class TrigBasisM:
         # the transform: lambda_min(M) >= lambda_min(T) / sigma_max(W)^2 for lambda_min(T) > 0 (Ostrowski)
         smax2 = ival.sqr(_sigma_max(W)).sup
         tight = np.where(best > 0, (point(np.maximum(best, 0.0)) / point(smax2)).inf, -np.inf)
-        return tight
+        return np.maximum(tight, second)
 
+
+def _second_order(Pm, Pr, W, box_basis, centre_basis, half, maps) -> np.ndarray:
+    """MATH.md section 8.4: lower bounds of lambda_min(M) over each box, (N, V), excess second order.
+
+    Each entry of T(q) = W' M(q) W (W the centre's eigen-directions) is its Taylor polynomial of degree one
+    about the centre plus a remainder R bounded entrywise by ``1/2 sum_ij w_i w_j sup_Q |d2 T / dq_i dq_j|``
+    (w the half-widths). For each fixed R, lambda_min of the affine part plus R is concave in q, so over the
+    box it is least at one of the 2^d vertices: at each vertex, ``U' (T_vertex +- R) U - t I`` (U the vertex
+    matrix's own eigenvectors, the smallest direction last) is proven positive definite by interval
+    Cholesky, where the remainder's coupling to the smallest direction enters squared over the eigenvalue
+    gap. Then lambda_min(M) >= t / (sigma_max(W) sigma_max(U))^2 (Ostrowski).
+    ``Pm, Pr``: W' K_beta W as mid +- rad, (N, V, nb, n, n); the bases over the box and at the centre as
+    (mid, rad) pairs, (N, nb)."""
+    eps = np.finfo(float).eps
+    n = W.shape[-1]
+    d = len(maps)
+    absP = np.abs(Pm)
+    nb = Pm.shape[2]
+    g = (nb + 2) * eps / (1 - (nb + 2) * eps)
+
+    def form(c, r):
+        m = np.einsum("nb,nvbij->nvij", c, Pm, optimize=True)
+        rad = np.einsum("nb,nvbij->nvij", np.abs(c), Pr + g * absP, optimize=True)
+        rad = rad + np.einsum("nb,nvbij->nvij", r, absP + Pr, optimize=True)
+        return m, rad * (1 + 2 * (nb + 2) * eps)
+
+    (bc, br), (c0, r0) = box_basis, centre_basis
+    F0m, F0r = form(c0, r0)
+    grads = [form(c0 @ D.T, r0 @ np.abs(D).T) for D in maps]  # dT/dq_j at the centre
+    rem = np.zeros_like(F0m)  # entrywise bound of the Taylor remainder over the box
+    for i in range(d):
+        for j in range(i, d):
+            DD = maps[i] @ maps[j]  # d2 b / dq_i dq_j = D_i D_j b (entries 0/+-1, one per row: exact)
+            hm, hr = form(bc @ DD.T, br @ np.abs(DD).T)
+            w = half[:, i] * half[:, j] * (1.0 if i == j else 2.0) / 2.0
+            rem = rem + w[:, None, None, None] * (np.abs(hm) + hr)
+    rem = rem * (1 + 4 * (d * d + 2) * eps) + 1e-300
+    wm = np.max(W.shape[:1]) * 0 + half  # (N, d)
+    gv = (d + 3) * eps / (1 - (d + 3) * eps)
+    kn = 2 * n + 2
+    gn = kn * eps / (1 - kn * eps)
+    last = n - 1
+    out = np.full(F0m.shape[:2], np.inf)
+    for signs in np.ndindex(*(2,) * d):
+        Fm, Fr, mag = F0m.copy(), F0r + rem, np.abs(F0m)
+        for j, sj in enumerate(signs):
+            wj = wm[:, j][:, None, None, None] * (1.0 if sj else -1.0)
+            Fm = Fm + wj * grads[j][0]
+            Fr = Fr + np.abs(wj) * grads[j][1]
+            mag = mag + np.abs(wj * grads[j][0])
+        Fr = (Fr + gv * mag) * (1 + 2 * gv)
+        Fm = (Fm + np.swapaxes(Fm, -1, -2)) / 2  # the enclosed T is symmetric: so is its midpoint
+        Fr = np.maximum(Fr, np.swapaxes(Fr, -1, -2))
+        _, U = np.linalg.eigh(Fm)
+        U = np.ascontiguousarray(U[..., ::-1])  # smallest direction last
+        aU = np.abs(U)
+        Gm = np.einsum("nvki,nvkl,nvlj->nvij", U, Fm, U, optimize=True)
+        Gr = np.einsum("nvki,nvkl,nvlj->nvij", aU, Fr + gn * np.abs(Fm), aU, optimize=True)
+        Gr = Gr * (1 + 2 * kn * eps) + 1e-300
+        G = [[ival.Interval(Gm[..., a, b], Gm[..., a, b]) + ival.Interval(-Gr[..., a, b], Gr[..., a, b])
+              for b in range(n)] for a in range(n)]
+        s = G[last][last].inf
+        for j in range(last):
+            gap = np.maximum(G[j][j].inf - G[last][last].sup, 1e-300)
+            off = np.maximum(np.abs(G[last][j].inf), np.abs(G[last][j].sup))
+            s = s - 2.0 * off * off / gap
+        best = np.full(s.shape, -np.inf)
+        for shrink in (0.0, 1e-6, 1e-3, 1e-1):
+            cand = s - shrink * np.abs(s) - 1e-300
+            X = [[G[a][b] - (point(cand) if a == b else point(np.zeros_like(cand))) for b in range(n)]
+                 for a in range(n)]
+            best = np.where(cholesky_ok(X, n, cand.shape) & (cand > best), cand, best)
+        bound = np.where(best > 0, (point(np.maximum(best, 0.0))
+                                    / point(ival.sqr(_sigma_max(U) * _sigma_max(W)).sup)).inf, -np.inf)
+        out = np.minimum(out, bound)
+    return out
 
 
 def _length_points(ia: IntervalArm):
@@ -195,6 +304,21 @@ def _trig_basis(pairs, n: int, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]
     return [ival.Interval(np.ones(N), np.ones(N))] + cs + ss
 
 
+def _derivative_maps(pairs, nb: int, dims: list[int]) -> list[np.ndarray]:
+    """``D_j`` (nb x nb, entries 0/+-1) with ``d b / d q_j = D_j b``: d C_ab = -S_ab, d S_ab = C_ab when
+    ``b < j <= a`` (a > b), else 0."""
+    P = len(pairs)
+    out = []
+    for j in dims:
+        D = np.zeros((nb, nb))
+        for idx, (a, b) in enumerate(pairs):
+            if b < j <= a:
+                D[1 + idx, 1 + P + idx] = -1.0  # d C = -S
+                D[1 + P + idx, 1 + idx] = 1.0  # d S = C
+        out.append(D)
+    return out
+
+
 def _linear_form_tables(n: int):
     """Angle tables whose entries are unit vectors over the basis ``(1, C_ab, S_ab)`` (a > b): evaluating the
     regressor on them gives each coefficient as a linear form in the trigonometric basis."""
@@ -250,19 +374,7 @@ class TrigBasisVmNorm:
         return christoffel(ival.Interval(np.moveaxis(t.inf, -1, 2), np.moveaxis(t.sup, -1, 2)))
 
     def derivative_maps(self, dims: list[int]) -> list[np.ndarray]:
-        """``D_j`` (nb x nb, entries 0/+-1) with ``d b / d q_j = D_j b``: d C_ab = -S_ab, d S_ab = C_ab when
-        ``b < j <= a`` (a > b), else 0."""
-        pairs = self.pairs
-        P = len(pairs)
-        out = []
-        for j in dims:
-            D = np.zeros((self.nb, self.nb))
-            for idx, (a, b) in enumerate(pairs):
-                if b < j <= a:
-                    D[1 + idx, 1 + P + idx] = -1.0  # d C = -S
-                    D[1 + P + idx, 1 + idx] = 1.0  # d S = C
-            out.append(D)
-        return out
+        return _derivative_maps(self.pairs, self.nb, dims)
 
     def basis(self, qlo: np.ndarray, qhi: np.ndarray, dims: list[int]) -> list[ival.Interval]:
         return _trig_basis(self.pairs, self.n, qlo, qhi, dims)
