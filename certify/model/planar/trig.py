@@ -396,8 +396,14 @@ class TrigBasisVmNorm:
         cm = (self.c.inf + self.c.sup) / 2
         cr = (self.c.sup - self.c.inf) / 2 * (1 + 4 * eps)
         g_n = (n + 2) * eps / (1 - (n + 2) * eps)
-        Am = np.einsum("mbijk,mi->mbkj", cm[v], x, optimize=True)
-        Ar = np.einsum("mbijk,mi->mbkj", cr[v] + g_n * np.abs(cm[v]), np.abs(x), optimize=True)
+        spread = cr + g_n * np.abs(cm)
+        v = np.asarray(v)
+        Am = np.empty((len(v), nb, n, n))
+        Ar = np.empty_like(Am)
+        for vv in np.unique(v):  # one vertex at a time: no (M, nb, n, n, n) copy of the coefficients
+            sel = np.nonzero(v == vv)[0]
+            Am[sel] = np.einsum("bijk,mi->mbkj", cm[vv], x[sel], optimize=True)
+            Ar[sel] = np.einsum("bijk,mi->mbkj", spread[vv], np.abs(x[sel]), optimize=True)
         Ar = Ar * (1 + 4 * (n + 2) * eps) + 1e-300
         bc = np.stack([(b.inf + b.sup) / 2 for b in bq], -1)  # (M, nb)
         br = np.stack([(b.sup - b.inf) / 2 for b in bq], -1) * (1 + 4 * eps)
@@ -409,8 +415,9 @@ class TrigBasisVmNorm:
         # radii use the *rotated* magnitudes |B_beta|, small off the top direction: that is the point.
         k1 = n * n + 2
         g1 = k1 * eps / (1 - k1 * eps)
-        Bm = np.einsum("mki,mbkj,mjs->mbis", U, Am, V, optimize=True)
-        Br = np.einsum("mki,mbkj,mjs->mbis", aU, Ar + g1 * np.abs(Am), aV, optimize=True) * (1 + 2 * k1 * eps)
+        Ut, aUt = np.swapaxes(U, -1, -2)[:, None], np.swapaxes(aU, -1, -2)[:, None]
+        Bm = Ut @ Am @ V[:, None]  # (M, nb, n, n): U' A_beta V
+        Br = (aUt @ (Ar + g1 * np.abs(Am)) @ aV[:, None]) * (1 + 2 * k1 * eps)
         k2 = nb + 2
         g2 = k2 * eps / (1 - k2 * eps)
         Tm = np.einsum("mb,mbis->mis", bc, Bm, optimize=True)
