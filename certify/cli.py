@@ -139,7 +139,7 @@ def _boxes(text: str) -> int:
 def _default_boxes(links: int = 1) -> int:
     """`BBSettings.default_for` (tests/test_cli.py checks they agree), stated here so that argument parsing
     does not import the bounds package and its interval library."""
-    return 80_000 if links < 4 else 4_000
+    return 80_000 if links < 4 else 20_000
 
 
 def _progress(stream):

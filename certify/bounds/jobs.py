@@ -35,7 +35,7 @@ class BBSettings:
         (planar3-coulomb's c_u; every other constant at most 6,012): the default is over twice that. A box
         costs what its arm makes it cost (two worker processes): planar3's c_u takes 18 s for its 37,543 boxes
         (0.5 ms each), so a 3-link search that does not converge stops after about 40 s; a 4-link c_u box
-        costs about 20 ms (20,000 boxes in 410 s), so a 4-link c_u runs about 25 minutes at the default.
+        costs about 10 ms, hence the smaller default there (`MANY_LINKS_BOXES`).
     max_seconds : a safety cap on wall-clock time per constant, above what the default budget takes on arms of
         up to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
     batch : boxes split per step; workers : processes evaluating each batch (results do not depend on it).
@@ -50,10 +50,11 @@ class BBSettings:
     workers: int = 2
     floor: bool = True
 
-    # Arms of 4+ links: a box costs ~40 times a 3-link one, so the default budget is a twentieth, which keeps
-    # such a run near the minutes a 3-link arm takes (the enclosures do not converge there yet either way)
+    # Arms of 4+ links: a c_u box costs ~20 times a 3-link one, so the default budget is a quarter, which
+    # keeps such a run's enclosures under 5 minutes on two cores: planar4-coulomb's m1 meets its tolerance
+    # after 19,399 boxes (41 s) and its c_u spends the 20,000 (about 210 s, 10 ms a box)
     MANY_LINKS: ClassVar[int] = 4
-    MANY_LINKS_BOXES: ClassVar[int] = 4_000
+    MANY_LINKS_BOXES: ClassVar[int] = 20_000
 
     @classmethod
     def default_for(cls, n_links: int, **settings) -> BBSettings:

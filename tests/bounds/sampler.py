@@ -443,6 +443,7 @@ def check_group(P: Problem, group: str, rng: np.random.Generator, count: int):
         if group == "gravity":
             return gravity_checks(P, q, theta), lambda i: {"q": q[i].tolist(), "theta": _th(P, theta[i])}
         v = rng.normal(size=(count, P.n))
+        q, theta, v = _with_witnesses(P, q, theta, v, ("c_u", "c_u_prime"))
         return coriolis_checks(P, q, theta, v), lambda i: {
             "q": q[i].tolist(),
             "theta": _th(P, theta[i]),
@@ -454,6 +455,26 @@ def check_group(P: Problem, group: str, rng: np.random.Generator, count: int):
     s = random_loop_states(P, rng, count)
     fn = {"lemma13": lemma13_checks, "lyapunov": lyapunov_checks, "rest": rest_checks}[group]
     return fn(P, s), lambda i: {**s.row(i), "theta": _th(P, s.theta[i])}
+
+
+def _with_witnesses(P: Problem, q, theta, v, names):
+    """The states where the tool's own sampler saw each constant's extreme (``Bound.argmax``) replace the
+    first random ones: a state it saw is a state, and on arms of four links 4,000 random states of the 3 + 4
+    dimensions c_u depends on come only within about 6 % of its supremum, too far for a check of a 10 %
+    shrink to bite. The checks themselves stay the sampler's."""
+    box = P.arm.box
+    rows = []
+    for name in names:
+        w = getattr(P.constants, name).argmax
+        if w and "q" in w and "v" in w:
+            th = np.array(box.nominal, float)
+            for key, value in (w.get("theta") or {}).items():
+                th[box.names.index(key)] = value
+            rows.append((np.asarray(w["q"], float), th, np.asarray(w["v"], float)))
+    q, theta, v = q.copy(), theta.copy(), v.copy()
+    for i, (qi, ti, vi) in enumerate(rows[: len(q)]):
+        q[i], theta[i], v[i] = qi, ti, vi
+    return q, theta, v
 
 
 def _th(P: Problem, theta: np.ndarray) -> dict[str, float]:

@@ -3,7 +3,8 @@
 For each shipped problem: a regular grid over the joint angles the constant depends on (M and Vm on
 q_2..q_n — rotating the whole arm changes no distance, checked below —, G on every joint), crossed with
 every vertex of the uncertain parameters and, for c_u and c'_u, a dense set of unit directions (half a
-circle / a Fibonacci hemisphere: both functions are even in v). Two assertions per constant:
+circle / a Fibonacci hemisphere / a seeded sample of the half 3-sphere: both functions are even in v).
+Two assertions per constant:
 
 - soundness: the dense value does not beat the sampled one by more than the sampling slack (a sup must not
   be exceeded, the inf m1 must not be undercut): anything more means the sampler missed the extreme;
@@ -27,10 +28,10 @@ from .sampler import ABS, REL, Problem
 AGREEMENT = 0.02
 
 # grid sizes: points per joint angle, directions (kept so that the whole file runs well under a minute)
-M_GRID = {2: 2001, 3: 121}
-V_GRID = {2: 721, 3: 41}
-V_DIRS = {2: 360, 3: 600}
-G_GRID = {2: 181, 3: 25}
+M_GRID = {2: 2001, 3: 121, 4: 31}
+V_GRID = {2: 721, 3: 41, 4: 15}
+V_DIRS = {2: 360, 3: 600, 4: 1500}
+G_GRID = {2: 181, 3: 25, 4: 11}
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -80,7 +81,10 @@ def _directions(n: int, count: int) -> np.ndarray:
         phi = i * np.pi * (3.0 - np.sqrt(5.0))
         r = np.sqrt(1.0 - z * z)
         return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
-    raise NotImplementedError(n)
+    # n >= 4: a seeded uniform sample of the half sphere (no lattice as even is simple there)
+    v = np.random.default_rng(4).normal(size=(count, n))
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    return np.where(v[:, -1:] < 0, -v, v)
 
 
 def _cross(q: np.ndarray, thetas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,7 +1,10 @@
-# planar3-coulomb with a fourth link (0.2 m, 0.5 kg +-10 %): the four-link case of issue 10, not certified
-# yet. `python benchmarks/constants_table.py --spec benchmarks/arms/four-link.yaml`
-name: four
-description: three-link arm in a vertical plane with Coulomb friction and joint limits
+# Four-link arm in a vertical plane with Coulomb friction and joint limits: planar3-coulomb with a fourth
+# link (0.2 m, 0.5 kg known to +-10 %, a uniform rod: inertia 0.0017 kg m^2 about its centre of mass).
+# Theorem 2 does not apply (Coulomb friction). M is badly conditioned here (eigenvalues down to 0.0017
+# against 4.1 kg m^2): m1 needs the second-order enclosure of docs/enclosures.md, and the default budget
+# for four or more links is 20,000 boxes per constant. Units: SI (m, kg, kg m^2, s, rad, N m, N m s/rad).
+name: planar4-coulomb
+description: four-link arm in a vertical plane with Coulomb friction and joint limits (planar3-coulomb with a fourth link)
 robot:
   kind: planar
   gravity: 9.81
