@@ -31,11 +31,11 @@ class BBSettings:
     tol : the relative gap ``bound / sampled - 1`` at which a search stops.
     max_boxes : THE budget, in boxes evaluated per constant: the search and so the certificate depend on the
         spec and these settings only, never on the machine's speed or load (the CLI's ``--budget``).
-        Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems need at most 37,543 boxes
-        (planar3-coulomb's c_u; every other constant at most 6,012): the default is over twice that. A box
-        costs what its arm makes it cost (two worker processes): planar3's c_u takes 18 s for its 37,543 boxes
-        (0.5 ms each), so a 3-link search that does not converge stops after about 40 s; a 4-link c_u box
-        costs about 10 ms, hence the smaller default there (`MANY_LINKS_BOXES`).
+        Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems of up to three links need
+        at most 37,543 boxes (planar3-coulomb's c_u; every other constant at most 655): the default is over
+        twice that. A box costs what its arm makes it cost (two worker processes): planar3's c_u takes 18 s
+        for its 37,543 boxes (0.5 ms each), so a 3-link search that does not converge stops after about 40 s;
+        a 4-link c_u box costs about 10 ms, hence the smaller default there (`MANY_LINKS_BOXES`).
     max_seconds : a safety cap on wall-clock time per constant, above what the default budget takes on arms of
         up to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
     batch : boxes split per step; workers : processes evaluating each batch (results do not depend on it).
