@@ -85,7 +85,8 @@ def _portable(exc: BaseException) -> BaseException:
 
 def _serve(conn, key: int, parent: int, mask: set) -> None:
     """A worker: run ``_TASKS[key]`` on each ``(index, args)`` received, send ``(index, ok, value, trace)``
-    back, until the parent sends None or goes away."""
+    back, until the parent's end closes (the parent ends workers with SIGKILL; an EOF ends one whose parent
+    went away first)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     sys.stderr = _WhileParentLives(sys.stderr, parent)
@@ -96,8 +97,6 @@ def _serve(conn, key: int, parent: int, mask: set) -> None:
         try:
             msg = conn.recv()
         except (EOFError, OSError):
-            return
-        if msg is None:
             return
         index, args = msg
         try:

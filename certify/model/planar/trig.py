@@ -117,9 +117,8 @@ class TrigBasisM:
         b0 = self.basis(qc, qc, dims)
         c0 = np.stack([(b.inf + b.sup) / 2 for b in b0], -1)
         r0 = np.stack([(b.sup - b.inf) / 2 for b in b0], -1) * (1 + 4 * eps)
-        lam, W = np.linalg.eigh(np.einsum("nb,nvklb->nvkl", c0, Kc, optimize=True))
+        _, W = np.linalg.eigh(np.einsum("nb,nvklb->nvkl", c0, Kc, optimize=True))
         W = np.ascontiguousarray(W[..., ::-1])  # largest eigen-direction first, smallest last
-        lam = lam[..., ::-1]
         aW = np.abs(W)
         # P_beta = W' K_beta W (n^2 + 2 roundings per entry), then T = sum_beta b_beta P_beta (nb + 2)
         k1 = n * n + 2
@@ -127,22 +126,12 @@ class TrigBasisM:
         Pm = np.einsum("nvki,nvklb,nvlj->nvbij", W, Kc, W, optimize=True)
         Pr = np.einsum("nvki,nvklb,nvlj->nvbij", aW, Kr + g1 * np.abs(Kc), aW, optimize=True)
         Pr = Pr * (1 + 2 * k1 * eps)
-        k2 = nb + 2
-        g2 = k2 * eps / (1 - k2 * eps)
-        absP = np.abs(Pm)
-        spread = Pr + g2 * absP
-
-        def form(c: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            m = np.einsum("nb,nvbij->nvij", c, Pm, optimize=True)
-            rad = np.einsum("nb,nvbij->nvij", np.abs(c), spread, optimize=True)
-            rad = rad + np.einsum("nb,nvbij->nvij", r, absP + Pr, optimize=True)
-            return m, rad * (1 + 2 * k2 * eps)
-
+        form = _BasisSum(Pm, Pr)
         Tm, Tr = form(bc, br)
         Cm, Cr = form(c0, r0)
         half = np.maximum((point(qhi) - point(qc)).sup, (point(qc) - point(qlo)).sup)  # (N, d)
         maps = _derivative_maps(self.pairs, nb, dims)
-        second = _second_order(Pm, Pr, W, (bc, br), (c0, r0), half, maps) if second_order else -np.inf
+        second = _second_order(form, W, (bc, br), (c0, r0), half, maps) if second_order else -np.inf
         g3 = (2 * len(dims) + 4) * eps / (1 - (2 * len(dims) + 4) * eps)
         for jj, D in enumerate(maps):
             Dm, Dr = form(bc @ D.T, br @ np.abs(D).T)  # d b / d q_j over the box (D: entries 0/+-1, exact)
@@ -152,27 +141,53 @@ class TrigBasisM:
         lo = np.maximum((point(Tm) - point(Tr)).inf, (point(Cm) - point(Cr)).inf)
         hi = np.minimum((point(Tm) + point(Tr)).sup, (point(Cm) + point(Cr)).sup)
         T = [[ival.Interval(lo[..., i, j], hi[..., i, j]) for j in range(n)] for i in range(n)]
-        # candidate shifts: T_nn's lower end minus the second-order effect of the off-diagonal terms
-        last = n - 1
-        s = T[last][last].inf
-        for j in range(last):
-            gap = np.maximum(T[j][j].inf - T[last][last].sup, 1e-300)
-            off = np.maximum(np.abs(T[last][j].inf), np.abs(T[last][j].sup))
-            s = s - 2.0 * off * off / gap
-        best = np.full(s.shape, -np.inf)
-        for shrink in (0.0, 1e-9, 1e-6, 1e-3):
-            cand = s - shrink * np.abs(s) - 1e-300
-            X = [[T[i][j] - (point(cand) if i == j else point(np.zeros_like(cand))) for j in range(n)]
-                 for i in range(n)]
-            ok = cholesky_ok(X, n, cand.shape)
-            best = np.where(ok & (cand > best), cand, best)
+        best = _shift_proven(T, (0.0, 1e-9, 1e-6, 1e-3))
         # the transform: lambda_min(M) >= lambda_min(T) / sigma_max(W)^2 for lambda_min(T) > 0 (Ostrowski)
         smax2 = ival.sqr(_sigma_max(W)).sup
         tight = np.where(best > 0, (point(np.maximum(best, 0.0)) / point(smax2)).inf, -np.inf)
         return np.maximum(tight, second)
 
 
-def _second_order(Pm, Pr, W, box_basis, centre_basis, half, maps) -> np.ndarray:
+class _BasisSum:
+    """``sum_beta b_beta P_beta`` for basis values given as (mid, rad) (N, nb) and coefficients P as
+    mid +- rad (N, V, nb, n, n): the sum's midpoint and a radius covering P's and b's radii and every
+    rounding (nb + 2 terms, Higham's gamma)."""
+
+    def __init__(self, Pm: np.ndarray, Pr: np.ndarray):
+        eps = np.finfo(float).eps
+        k = Pm.shape[2] + 2
+        self.Pm, self.Pr, self.absP = Pm, Pr, np.abs(Pm)
+        self.spread = Pr + k * eps / (1 - k * eps) * self.absP
+        self.inflate = 1 + 2 * k * eps
+
+    def __call__(self, c: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        m = np.einsum("nb,nvbij->nvij", c, self.Pm, optimize=True)
+        rad = np.einsum("nb,nvbij->nvij", np.abs(c), self.spread, optimize=True)
+        rad = rad + np.einsum("nb,nvbij->nvij", r, self.absP + self.Pr, optimize=True)
+        return m, rad * self.inflate
+
+
+def _shift_proven(T: list[list[ival.Interval]], shrinks: tuple[float, ...]) -> np.ndarray:
+    """The largest t proven (interval Cholesky, the last direction last) to have T - t I positive definite,
+    among candidates: T_nn's lower end minus the second-order effect of the off-diagonal terms, shrunk by each
+    of ``shrinks``; -inf where none is proven."""
+    n = len(T)
+    last = n - 1
+    s = T[last][last].inf
+    for j in range(last):
+        gap = np.maximum(T[j][j].inf - T[last][last].sup, 1e-300)
+        off = np.maximum(np.abs(T[last][j].inf), np.abs(T[last][j].sup))
+        s = s - 2.0 * off * off / gap
+    best = np.full(s.shape, -np.inf)
+    for shrink in shrinks:
+        cand = s - shrink * np.abs(s) - 1e-300
+        X = [[T[a][b] - (point(cand) if a == b else point(np.zeros_like(cand))) for b in range(n)]
+             for a in range(n)]
+        best = np.where(cholesky_ok(X, n, cand.shape) & (cand > best), cand, best)
+    return best
+
+
+def _second_order(form: _BasisSum, W, box_basis, centre_basis, half, maps) -> np.ndarray:
     """MATH.md section 8.4: lower bounds of lambda_min(M) over each box, (N, V), excess second order.
 
     Each entry of T(q) = W' M(q) W (W the centre's eigen-directions) is its Taylor polynomial of degree one
@@ -182,21 +197,11 @@ def _second_order(Pm, Pr, W, box_basis, centre_basis, half, maps) -> np.ndarray:
     matrix's own eigenvectors, the smallest direction last) is proven positive definite by interval
     Cholesky, where the remainder's coupling to the smallest direction enters squared over the eigenvalue
     gap. Then lambda_min(M) >= t / (sigma_max(W) sigma_max(U))^2 (Ostrowski).
-    ``Pm, Pr``: W' K_beta W as mid +- rad, (N, V, nb, n, n); the bases over the box and at the centre as
-    (mid, rad) pairs, (N, nb)."""
+    ``form``: the rotated coefficients W' K_beta W; the bases over the box and at the centre as (mid, rad)
+    pairs, (N, nb)."""
     eps = np.finfo(float).eps
     n = W.shape[-1]
     d = len(maps)
-    absP = np.abs(Pm)
-    nb = Pm.shape[2]
-    g = (nb + 2) * eps / (1 - (nb + 2) * eps)
-
-    def form(c, r):
-        m = np.einsum("nb,nvbij->nvij", c, Pm, optimize=True)
-        rad = np.einsum("nb,nvbij->nvij", np.abs(c), Pr + g * absP, optimize=True)
-        rad = rad + np.einsum("nb,nvbij->nvij", r, absP + Pr, optimize=True)
-        return m, rad * (1 + 2 * (nb + 2) * eps)
-
     (bc, br), (c0, r0) = box_basis, centre_basis
     F0m, F0r = form(c0, r0)
     grads = [form(c0 @ D.T, r0 @ np.abs(D).T) for D in maps]  # dT/dq_j at the centre
@@ -208,16 +213,14 @@ def _second_order(Pm, Pr, W, box_basis, centre_basis, half, maps) -> np.ndarray:
             w = half[:, i] * half[:, j] * (1.0 if i == j else 2.0) / 2.0
             rem = rem + w[:, None, None, None] * (np.abs(hm) + hr)
     rem = rem * (1 + 4 * (d * d + 2) * eps) + 1e-300
-    wm = np.max(W.shape[:1]) * 0 + half  # (N, d)
     gv = (d + 3) * eps / (1 - (d + 3) * eps)
     kn = 2 * n + 2
     gn = kn * eps / (1 - kn * eps)
-    last = n - 1
     out = np.full(F0m.shape[:2], np.inf)
     for signs in np.ndindex(*(2,) * d):
         Fm, Fr, mag = F0m.copy(), F0r + rem, np.abs(F0m)
         for j, sj in enumerate(signs):
-            wj = wm[:, j][:, None, None, None] * (1.0 if sj else -1.0)
+            wj = half[:, j][:, None, None, None] * (1.0 if sj else -1.0)
             Fm = Fm + wj * grads[j][0]
             Fr = Fr + np.abs(wj) * grads[j][1]
             mag = mag + np.abs(wj * grads[j][0])
@@ -232,17 +235,7 @@ def _second_order(Pm, Pr, W, box_basis, centre_basis, half, maps) -> np.ndarray:
         Gr = Gr * (1 + 2 * kn * eps) + 1e-300
         G = [[ival.Interval(Gm[..., a, b], Gm[..., a, b]) + ival.Interval(-Gr[..., a, b], Gr[..., a, b])
               for b in range(n)] for a in range(n)]
-        s = G[last][last].inf
-        for j in range(last):
-            gap = np.maximum(G[j][j].inf - G[last][last].sup, 1e-300)
-            off = np.maximum(np.abs(G[last][j].inf), np.abs(G[last][j].sup))
-            s = s - 2.0 * off * off / gap
-        best = np.full(s.shape, -np.inf)
-        for shrink in (0.0, 1e-6, 1e-3, 1e-1):
-            cand = s - shrink * np.abs(s) - 1e-300
-            X = [[G[a][b] - (point(cand) if a == b else point(np.zeros_like(cand))) for b in range(n)]
-                 for a in range(n)]
-            best = np.where(cholesky_ok(X, n, cand.shape) & (cand > best), cand, best)
+        best = _shift_proven(G, (0.0, 1e-6, 1e-3, 1e-1))
         bound = np.where(best > 0, (point(np.maximum(best, 0.0))
                                     / point(ival.sqr(_sigma_max(U) * _sigma_max(W)).sup)).inf, -np.inf)
         out = np.minimum(out, bound)
