@@ -6,8 +6,8 @@ coordinates in ``[-1, 1]``. A patch of face f is a box of those n - 1 coordinate
 bound like a joint box (the face index rides along as the box's tag). On a patch, ``1/||x|| <= s`` (s from
 the patch's nearest point to 0); since ``||Vm_u(q, v)||`` is convex and 1-homogeneous in v, it is at most
 ``s max_corners ||Vm_u(q, x_j)||``, and ``||Vm_u(q, v) v||`` (convex in each argument of ``(x, y) ->
-||Vm_u(q, x) y||``) at most ``s^2 max_{j,k} ||Vm_u(q, x_j) x_k||``; the Jensen factor makes both second
-order in the patch size.
+||Vm_u(q, x) y||``) at most ``s^2 max_{j,k} ||Vm_u(q, x_j) x_k||``; normalising each corner instead, with
+the interpolation factor of `jensen`, makes both second order in the patch size.
 """
 
 from __future__ import annotations
@@ -60,18 +60,22 @@ def corner_norm_lower(X: np.ndarray) -> np.ndarray:
 
 
 def jensen(plo: np.ndarray, phi: np.ndarray) -> np.ndarray:
-    """Upper bound of ``sum_j lam_j ||x_j|| / ||sum_j lam_j x_j||`` over a face patch: the norm's Hessian is
-    at most 1/||x|| on the patch, so the Jensen gap is at most diam^2 / (2 min ||x||), giving
-    ``1 + diam^2 / (2 min ||x||^2)`` (second order in the patch size)."""
+    """Upper bound of ``sum_j lam_j ||x_j|| / ||x||`` over a face patch, lam_j the multilinear weights of x
+    in the patch's corners (non-negative, summing to 1, ``sum_j lam_j x_j = x``): the left side is the
+    multilinear interpolant of the norm, which exceeds the norm by at most ``sum_k h_k^2 / 8`` times its
+    largest second derivative along a coordinate (linear interpolation one coordinate at a time, h_k the
+    patch's widths), at most 1/||x||; so the factor is ``1 + sum_k h_k^2 / (8 min ||x||^2)``, second order
+    in the patch size (a quarter of the plain Jensen bound ``1 + diam^2 / (2 min ||x||^2)``, which holds for
+    any convex weights)."""
     N, m = plo.shape
-    diam2 = point(np.zeros(N))
+    h2 = point(np.zeros(N))
     for k in range(m):
-        diam2 = diam2 + ival.sqr(point(phi[:, k]) - point(plo[:, k]))
+        h2 = h2 + ival.sqr(point(phi[:, k]) - point(plo[:, k]))
     near = np.where((plo <= 0) & (phi >= 0), 0.0, np.minimum(np.abs(plo), np.abs(phi)))
     min2 = point(np.ones(N))
     for k in range(m):
         min2 = min2 + ival.sqr(point(near[:, k]))
-    return (1.0 + diam2 / (2.0 * min2)).sup
+    return (1.0 + h2 / (8.0 * min2)).sup
 
 
 def matvec(A: ival.Interval, X: np.ndarray) -> list[ival.Interval]:

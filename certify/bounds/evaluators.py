@@ -107,9 +107,10 @@ def _vm_u_at_corners(enc: Enclosures, lo, hi, faces, v):
 
 def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
     """On a face patch, v = x/||x|| with x = sum_j lam_j x_j: by convexity and 1-homogeneity
-    ||Vm_u(v)|| <= (sum_j lam_j ||x_j|| / ||x||) max_j ||Vm_u(x_j)|| / ||x_j||, and the Jensen gap of the
-    norm bounds the ratio by 1 + diam^2 / (2 min ||x||^2): second order in the patch size, where the plain
-    scale s (1 / min ||x||) is first order away from the face centre. Per vertex, the smaller of the two."""
+    ||Vm_u(v)|| <= (sum_j lam_j ||x_j|| / ||x||) max_j ||Vm_u(x_j)|| / ||x_j|| with lam the multilinear
+    weights, and the norm's interpolation error bounds the ratio by 1 + sum_k h_k^2 / (8 min ||x||^2)
+    (`jensen`): second order in the patch size, where the plain scale s (1 / min ||x||) is first order away
+    from the face centre. Per vertex, the smaller of the two."""
     nq = len(enc.inertial_joints)
 
     def evaluate(lo, hi, t, v):

@@ -125,8 +125,10 @@ def test_rigorous_constants_bound_the_samples_on_every_problem(problem):
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 10_000), st.integers(2, 4), st.floats(0.001, 1.0))
 def test_jensen_factor_bounds_the_normalisation_on_face_patches(seed, n, width):
-    """sum_j lam_j ||x_j|| / ||sum_j lam_j x_j|| <= the Jensen factor, for random patches and weights; and
-    the corner-normalised c_u bound holds for random unit directions of the patch (convexity, homogeneity)."""
+    """sum_j lam_j ||x_j|| / ||sum_j lam_j x_j|| <= the interpolation factor for the multilinear weights lam
+    of random points of random patches, and nearly equal at some (the factor is not loose by more than its
+    rounding); the corner-normalised c_u bound holds for random unit directions of the patch (convexity,
+    homogeneity)."""
     import itertools
 
     from certify.bounds.directions import corner_norm_lower as _corner_norm_lower
@@ -144,10 +146,17 @@ def test_jensen_factor_bounds_the_normalisation_on_face_patches(seed, n, width):
     f = lambda v: np.linalg.norm(np.tensordot(v, A, axes=1), 2)  # noqa: E731
     top = max(f(x) / l for x, l in zip(X[0], xl, strict=True))
     for _ in range(50):
-        lam = rng.dirichlet(np.ones(len(corners)))
+        t = rng.uniform(0, 1, m)
+        lam = np.prod(np.where(corners == 1, t, 1 - t), axis=1)  # multilinear weights of plo + t (phi - plo)
         x = lam @ X[0]
+        np.testing.assert_allclose(x[1:], plo[0] + t * (phi - plo)[0], atol=1e-12)
         assert (lam * np.linalg.norm(X[0], axis=1)).sum() / np.linalg.norm(x) <= J * (1 + 1e-12)
         assert f(x / np.linalg.norm(x)) <= top * J * (1 + 1e-12)
+    # the factor is sharp: at the centre of a small patch about the face's centre the interpolant reaches it
+    w = min(width, 0.1)
+    c_lo, c_hi = np.full((1, m), -w / 2), np.full((1, m), w / 2)
+    at_centre = np.sqrt(1 + m * (w / 2) ** 2)  # every corner has norm sqrt(1 + m w^2 / 4); the centre 1
+    assert at_centre - 1 >= 0.99 * (_jensen(c_lo, c_hi)[0] - 1)
 
 
 def test_forked_batches_give_the_in_process_bound():
