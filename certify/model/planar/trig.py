@@ -40,10 +40,12 @@ class TrigForms:
         return self.M.lambda_min_lower(qlo, qhi, self.dims, vertices)
 
     def Vm_u_norm_upper(
-        self, qlo: np.ndarray, qhi: np.ndarray, box: np.ndarray, vertex: np.ndarray, x: np.ndarray
+        self, qlo: np.ndarray, qhi: np.ndarray, box: np.ndarray, vertex: np.ndarray, x: np.ndarray,
+        second_order: bool = True,
     ) -> np.ndarray:
         """Upper bounds of ``||Vm_u(q, x_m; pi_v)||_2`` (M,) over the boxes ``box`` of (qlo, qhi), with the
-        mean-value form about each box's centre intersected in (`TrigBasisVmNorm.norm_upper`)."""
+        mean-value form about each box's centre intersected in and the second-order form at the box's
+        vertices (`TrigBasisVmNorm.norm_upper`)."""
         tvn, dims = self.Vm, self.dims
         bq = tvn.basis(qlo, qhi, dims)
         bflat = [ival.Interval(b.inf[box], b.sup[box]) for b in bq]
@@ -52,7 +54,7 @@ class TrigForms:
         b0flat = [ival.Interval(b.inf[box], b.sup[box]) for b in b0]
         half = (point(qhi) - point(qc)).sup
         half = np.maximum(half, (point(qc) - point(qlo)).sup)[box]
-        tight = tvn.norm_upper(vertex, x, bflat, (b0flat, half, tvn.derivative_maps(dims)))
+        tight = tvn.norm_upper(vertex, x, bflat, (b0flat, half, tvn.derivative_maps(dims)), second_order)
         # the one-ulp term of exact lengths (intervals.py)
         return (point(tight) + point(self.ulp_vm_norm(x))).sup
 
@@ -378,11 +380,14 @@ class TrigBasisVmNorm:
         x: np.ndarray,
         bq: list[ival.Interval],
         centre: tuple[list[ival.Interval], np.ndarray, list[np.ndarray]] | None = None,
+        second_order: bool = True,
     ) -> np.ndarray:
         """Upper bounds of ``||Vm_u(q, x)||_2`` for flat batches: vertex indices v (M,), directions x (M, n),
         and the basis functions' enclosures over each entry's joint box, bq: nb x (M,). With ``centre =
         (b(q_c), half-widths (M, d), [D_j])`` the mean-value form ``T(q_c) + sum_j [-w_j, w_j] dT/dq_j(Q)`` is
-        intersected in: second order where the rotated top entry is stationary."""
+        intersected in (second order where the rotated top entry is stationary), and the smaller of that and
+        the second-order Taylor form at the box's vertices is returned (`_second_order_norm`; not with
+        ``second_order=False``)."""
         n, nb = self.n, self.nb
         eps = np.finfo(float).eps
         # A_beta,kj = sum_i c[v, beta, i, j, k] x_i as mid +- rad (n terms; gamma_n bounds the rounding)
@@ -418,66 +423,131 @@ class TrigBasisVmNorm:
         Tr = np.einsum("mb,mbis->mis", np.abs(bc), Br + g2 * absB, optimize=True)
         Tr = Tr + np.einsum("mb,mbis->mis", br, absB + Br, optimize=True)
         Tr = Tr * (1 + 2 * k2 * eps) + 1e-300
-        B = [[point(Tm[:, r, c]) + ival.Interval(-Tr[:, r, c], Tr[:, r, c]) for c in range(n)]
-             for r in range(n)]
-        if centre is not None:
-            b0, half, Ds = centre
-            c0 = np.stack([(b.inf + b.sup) / 2 for b in b0], -1)
-            r0 = np.stack([(b.sup - b.inf) / 2 for b in b0], -1) * (1 + 4 * eps)
-            Cm = np.einsum("mb,mbis->mis", c0, Bm, optimize=True)
-            Cr = np.einsum("mb,mbis->mis", np.abs(c0), Br + g2 * absB, optimize=True)
-            Cr = Cr + np.einsum("mb,mbis->mis", r0, absB + Br, optimize=True)
-            g3 = (nb + 2 * len(Ds) + 4) * eps / (1 - (nb + 2 * len(Ds) + 4) * eps)
-            for jj, D in enumerate(Ds):
-                dc = bc @ D.T  # d b / d q_j over the box, as mid +- rad (D has entries 0/+-1: exact)
-                dr = br @ np.abs(D).T
-                Dm = np.einsum("mb,mbis->mis", dc, Bm, optimize=True)
-                Dr = np.einsum("mb,mbis->mis", np.abs(dc), Br + g2 * absB, optimize=True)
-                Dr = Dr + np.einsum("mb,mbis->mis", dr, absB + Br, optimize=True)
-                Cr = Cr + half[:, jj][:, None, None] * (np.abs(Dm) + Dr * (1 + g3))
-            Cr = Cr * (1 + 2 * g3) + 1e-300
-            B = [[ival.Interval(
-                np.maximum((point(Tm[:, r, c]) - point(Tr[:, r, c])).inf,
-                           (point(Cm[:, r, c]) - point(Cr[:, r, c])).inf),
-                np.minimum((point(Tm[:, r, c]) + point(Tr[:, r, c])).sup,
-                           (point(Cm[:, r, c]) + point(Cr[:, r, c])).sup),
-            ) for c in range(n)] for r in range(n)]
-        G = [[None] * n for _ in range(n)]
-        for a in range(n):
-            for b in range(a, n):
-                g = None
-                for k in range(n):
-                    t = B[k][a] * B[k][b]
-                    g = t if g is None else g + t
-                G[a][b] = G[b][a] = g
-        s2 = G[0][0].sup
-        for j in range(1, n):
-            off = np.maximum(np.abs(G[0][j].inf), np.abs(G[0][j].sup))
-            room = np.maximum(s2 - G[j][j].sup, 1e-300)
-            s2 = s2 + 2.0 * off * off / room
-        order = list(range(n - 1, -1, -1))  # the top direction (0) last
-        best = np.full(s2.shape, np.inf)
-        for grow in (0.0, 1e-6, 1e-3, 1e-1):
-            cand = s2 * (1 + grow) + 1e-300
-            Xm = [[(point(cand) if a == b else point(np.zeros_like(cand))) - G[order[a]][order[b]]
-                   for b in range(n)]
-                  for a in range(n)]
-            best = np.where(cholesky_ok(Xm, n, cand.shape) & (cand < best), cand, best)
-        ok = np.isfinite(best)
-        bound = ival.sqrt(point(np.where(ok, best, 0.0))) * _sigma_max(U) * _sigma_max(V)
-        return np.where(ok, bound.sup, np.inf)
+        scale = (_sigma_max(U) * _sigma_max(V)).sup
+        if centre is None:
+            return _rotated_norm_upper(Tm, Tr, scale)
+        b0, half, Ds = centre
+        c0 = np.stack([(b.inf + b.sup) / 2 for b in b0], -1)
+        r0 = np.stack([(b.sup - b.inf) / 2 for b in b0], -1) * (1 + 4 * eps)
+
+        def weighed(wc, wr):  # sum_beta w_beta B_beta for basis weights w as mid +- rad: (mid, rad)
+            m = np.einsum("mb,mbis->mis", wc, Bm, optimize=True)
+            r = np.einsum("mb,mbis->mis", np.abs(wc), Br + g2 * absB, optimize=True)
+            r = r + np.einsum("mb,mbis->mis", wr, absB + Br, optimize=True)
+            return m, r * (1 + 2 * k2 * eps) + 1e-300
+
+        Cm, Cr = weighed(c0, r0)
+        d = len(Ds)
+        g3 = (nb + 2 * d + 4) * eps / (1 - (nb + 2 * d + 4) * eps)
+        # the mean-value form T(q_c) + sum_j [-w_j, w_j] dT/dq_j(Q), intersected with the basis form above
+        Mr = Cr.copy()
+        for jj, D in enumerate(Ds):
+            Dm, Dr = weighed(bc @ D.T, br @ np.abs(D).T)  # D has entries 0/+-1, one per row: exact
+            Mr = Mr + half[:, jj][:, None, None] * (np.abs(Dm) + Dr * (1 + g3))
+        Mr = Mr * (1 + 2 * g3) + 1e-300
+        # both enclosures hold, so their intersection does (ends outward; mid +- rad covering them)
+        lo = np.maximum((point(Tm) - point(Tr)).inf, (point(Cm) - point(Mr)).inf)
+        hi = np.minimum((point(Tm) + point(Tr)).sup, (point(Cm) + point(Mr)).sup)
+        mid = (lo + hi) / 2
+        rad = np.maximum((point(hi) - point(mid)).sup, (point(mid) - point(lo)).sup)
+        first = _rotated_norm_upper(mid, rad, scale)
+        if not second_order:
+            return first
+        second = _second_order_norm(weighed, (Cm, Cr), (c0, r0), (bc, br), half, Ds, g3, scale)
+        return np.minimum(first, second)
+
+
+def _second_order_norm(weighed, centre_T, centre_basis, box_basis, half, Ds, g3, scale) -> np.ndarray:
+    """MATH.md section 8.4 for the norm: ``T(q) = U' Vm_u(q, x) V`` is its degree-one Taylor polynomial
+    about the box's centre plus a remainder R in the interval matrix ``sum_{i<=j} [d_i d_j] H_ij`` (H_ij the
+    second derivatives over the box, d = q - q_c: ``[0, w_i^2]`` on the diagonal, where a sign is kept, and
+    ``[-w_i w_j, w_i w_j]`` off it). For each fixed R the norm of the affine part plus R is convex in q, so
+    its largest value over the box is at one of the 2^d vertices: the bound is the largest over the
+    vertices of `_rotated_norm_upper`, and its excess is second order in the box (the top entry's
+    remainder with its sign, the others entering squared over the singular gap)."""
+    eps = np.finfo(float).eps
+    (Cm, Cr), (c0, r0), (bc, br) = centre_T, centre_basis, box_basis
+    d = len(Ds)
+    grads = [weighed(c0 @ D.T, r0 @ np.abs(D).T) for D in Ds]  # dT/dq_j at the centre
+    rem_lo = np.zeros_like(Cm)
+    rem_hi = np.zeros_like(Cm)
+    for i in range(d):
+        for j in range(i, d):
+            DD = Ds[i] @ Ds[j]  # d2 b / dq_i dq_j = D_i D_j b (entries 0/+-1, one per row: exact)
+            Hm, Hr = weighed(bc @ DD.T, br @ np.abs(DD).T)
+            Hr = Hr * (1 + g3) + 1e-300
+            if i == j:  # d_i^2 / 2 in [0, w_i^2 / 2]: the product keeps the second derivative's sign
+                w = (point(half[:, i]) * point(half[:, i]) / 2.0).sup[:, None, None]
+                rem_lo = rem_lo + np.minimum(0.0, (point(w) * (point(Hm) - point(Hr))).inf)
+                rem_hi = rem_hi + np.maximum(0.0, (point(w) * (point(Hm) + point(Hr))).sup)
+            else:  # d_i d_j (twice, i < j) in [-w_i w_j, w_i w_j]
+                w = (point(half[:, i]) * point(half[:, j])).sup[:, None, None]
+                r = (point(w) * (point(np.abs(Hm)) + point(Hr))).sup
+                rem_lo, rem_hi = rem_lo - r, rem_hi + r
+    # the sums of up to d^2 terms above, each rounded: gamma of their count times their magnitudes
+    k4 = d * d + 2
+    g4 = k4 * eps / (1 - k4 * eps)
+    mag = (np.abs(rem_lo) + np.abs(rem_hi)) * g4
+    rem_m, rem_r = (rem_lo + rem_hi) / 2, (rem_hi - rem_lo) / 2 * (1 + 2 * eps) + mag + 1e-300
+    Ms, Rs = [], []
+    for signs in np.ndindex(*(2,) * d):
+        Fm, Fr, mag = Cm + rem_m, Cr + rem_r, np.abs(Cm) + np.abs(rem_m)
+        for j, sj in enumerate(signs):
+            wj = half[:, j][:, None, None] * (1.0 if sj else -1.0)
+            Fm = Fm + wj * grads[j][0]
+            Fr = Fr + np.abs(wj) * grads[j][1]
+            mag = mag + np.abs(wj * grads[j][0])
+        Ms.append(Fm)
+        Rs.append((Fr + g3 * mag) * (1 + 2 * g3) + 1e-300)
+    K = len(Ms)
+    out = _rotated_norm_upper(np.concatenate(Ms), np.concatenate(Rs), np.tile(scale, K))
+    return out.reshape(K, -1).max(axis=0)
+
+
+def _rotated_norm_upper(Tm: np.ndarray, Tr: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Upper bounds of ``||A||_2`` (M,) for A with ``U' A V`` in the interval matrix Tm +- Tr (M, n, n), its
+    top singular direction first: ``s^2 I - B'B`` proven positive definite by interval Cholesky with that
+    direction last, times ``scale``, an upper bound of ``sigma_max(U) sigma_max(V)`` (M,)."""
+    n = Tm.shape[-1]
+    B = [[point(Tm[:, r, c]) + ival.Interval(-Tr[:, r, c], Tr[:, r, c]) for c in range(n)] for r in range(n)]
+    G = [[None] * n for _ in range(n)]
+    for a in range(n):
+        for b in range(a, n):
+            g = None
+            for k in range(n):
+                t = B[k][a] * B[k][b]
+                g = t if g is None else g + t
+            G[a][b] = G[b][a] = g
+    s2 = G[0][0].sup
+    for j in range(1, n):
+        off = np.maximum(np.abs(G[0][j].inf), np.abs(G[0][j].sup))
+        room = np.maximum(s2 - G[j][j].sup, 1e-300)
+        s2 = s2 + 2.0 * off * off / room
+    order = list(range(n - 1, -1, -1))  # the top direction (0) last
+    best = np.full(s2.shape, np.inf)
+    for grow in (0.0, 1e-6, 1e-3, 1e-1):
+        cand = s2 * (1 + grow) + 1e-300
+        Xm = [[(point(cand) if a == b else point(np.zeros_like(cand))) - G[order[a]][order[b]]
+               for b in range(n)]
+              for a in range(n)]
+        best = np.where(cholesky_ok(Xm, n, cand.shape) & (cand < best), cand, best)
+    ok = np.isfinite(best)
+    bound = ival.sqrt(point(np.where(ok, best, 0.0))) * point(scale)
+    return np.where(ok, bound.sup, np.inf)
 
 
 def _sigma_max(W: np.ndarray) -> ival.Interval:
-    """Enclosure containing sigma_max(W) for nearly orthogonal W (M, n, n): sqrt(1 + ||W'W - I||_F)."""
+    """Enclosure of an upper bound of sigma_max(W) for nearly orthogonal W (M, n, n): ``sqrt(1 + ||W'W -
+    I||_F)`` (only its upper end is meaningful). The entries of W'W - I are floats whose rounding is bounded a
+    priori by ``gamma_{n+1} (|W|'|W| + I)`` (Higham, section 3.5), added to their magnitudes before the sum of
+    squares, itself rounded by at most ``gamma_{n^2}`` relative (non-negative terms)."""
     n = W.shape[-1]
-    Wp = point(W)
-    dev = point(np.zeros(W.shape[:-2]))
-    for a in range(n):
-        for b in range(n):
-            g = None
-            for k in range(n):
-                t = Wp[..., k, a] * Wp[..., k, b]
-                g = t if g is None else g + t
-            dev = dev + ival.sqr(g - (1.0 if a == b else 0.0))
-    return ival.sqrt(1.0 + ival.sqrt(dev))
+    eps = np.finfo(float).eps
+    eye = np.eye(n)
+    Wt = np.swapaxes(W, -1, -2)
+    E = Wt @ W - eye
+    g = (2 * n + 4) * eps / (1 - (2 * n + 4) * eps)  # covers gamma_{n+1} and the rounding of its own sum
+    e = np.abs(E) + g * (np.abs(Wt) @ np.abs(W) + eye)
+    k = n * n + 2
+    F = np.sum(e * e, axis=(-2, -1)) * (1 + 2 * k * eps / (1 - k * eps))
+    return ival.sqrt(1.0 + ival.sqrt(point(F)))

@@ -1,7 +1,8 @@
-"""m1's tight trigonometric forms (certify.model.planar.trig): over small and large joint boxes of random
-arms, the lower bound of lambda_min(M) is at most lambda_min at every point of a dense sample of the box (its
-corners included) and of the parameter box, and the second-order form (MATH.md 8.4) is the one that holds
-where boxes are small. The check can fail: a wrong derivative of the basis is caught."""
+"""The tight trigonometric forms (certify.model.planar.trig) of m1 and c_u: over small and large joint boxes
+of random arms, the lower bound of lambda_min(M) is at most lambda_min, and the upper bound of ||Vm_u(q, x)||
+at least that norm, at every point of a dense sample of the box (its corners included) and of the parameter
+box; the second-order forms (MATH.md 8.4) are the ones that hold where boxes are small. The checks can fail:
+a wrong derivative of the basis is caught."""
 
 from __future__ import annotations
 
@@ -87,4 +88,68 @@ def test_a_wrong_derivative_is_caught(monkeypatch):
     monkeypatch.setattr(trig, "_derivative_maps", lambda *a: [0 * D for D in real(*a)])
     lam = tight.lambda_min_lower(lo, hi)
     worst, _ = _worst_gap(arm, lam, (lo, hi), rng)
+    assert worst > 0
+
+
+def _norm_worst(arm, boxes, X, rng, second_order=True):
+    """max over boxes of (sampled ||Vm_u(q, x)|| - its bound), >= nothing when sound (<= 0), the bounds and
+    the largest sampled norms per box."""
+    enc = arm.enclosures()
+    tight = enc.tight_forms()
+    joints = list(enc.inertial_joints)
+    lo, hi = boxes
+    Vv = enc.vertex_counts["Vm"]
+    N = len(lo)
+    box = np.repeat(np.arange(N), Vv)
+    ub = tight.Vm_u_norm_upper(lo, hi, box, np.tile(np.arange(Vv), N), np.repeat(X, Vv, axis=0),
+                               second_order=second_order).reshape(N, Vv).max(axis=1)
+    worst, tops = -np.inf, []
+    for r in range(N):
+        top = 0.0
+        for qj in _points(rng, lo[r], hi[r], 24):
+            q = rng.uniform(-np.pi, np.pi, arm.n)
+            q[joints] = qj
+            for th in _thetas(arm, rng, 6):
+                top = max(top, np.linalg.norm(arm.Vm(q, X[r], th) - arm.Vm(q, X[r], arm.theta_k), 2))
+        worst = max(worst, top - ub[r] * (1 + 1e-9) - 1e-12)
+        tops.append(top)
+    return worst, ub, np.array(tops)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_the_vm_norm_bound_is_sound_and_second_order_on_small_boxes(seed):
+    """On every arm the bound is sound and close on small boxes; on arms of four links (three joints in
+    the inertia) the second-order form carries some of them (with fewer joints the mean-value form is often
+    exact to the digits shown by the sample, and nothing is left to win)."""
+    arm = random_manipulator(seed)
+    enc = arm.enclosures()
+    rng = np.random.default_rng(seed + 1)
+    d = len(enc.inertial_joints)
+    active = 0
+    for half in (0.5, 0.15, 0.04):
+        lo, hi = _boxes(rng, d, 5, half)
+        X = rng.normal(size=(len(lo), arm.n))
+        X /= np.linalg.norm(X, axis=1, keepdims=True)
+        worst, ub, tops = _norm_worst(arm, (lo, hi), X, rng)
+        assert worst <= 0, f"a ||Vm_u|| bound below a sampled value by {worst:.3g} (half-width {half})"
+        if half == 0.04:  # small boxes: the bound is close, and the second-order form carries some of them
+            assert np.all(ub <= tops * 1.25 + 1e-9), (ub, tops)
+            first = _norm_worst(arm, (lo, hi), X, rng, second_order=False)[1]
+            active += int(np.sum(ub < first))
+    assert active > 0 or d < 3, "the second-order form never carried a bound"
+
+
+def test_a_wrong_derivative_is_caught_by_the_norm_check(monkeypatch):
+    """Dropping the basis's derivatives makes both forms' excess vanish (the mean-value form and the Taylor
+    form collapse onto the centre's value): below the largest norm over the box, which the check sees."""
+    arm = random_manipulator(SEEDS[0])  # four links
+    enc = arm.enclosures()
+    rng = np.random.default_rng(2)
+    lo, hi = _boxes(rng, len(enc.inertial_joints), 6, 0.3)
+    X = rng.normal(size=(len(lo), arm.n))
+    X /= np.linalg.norm(X, axis=1, keepdims=True)
+    real = trig.TrigBasisVmNorm.derivative_maps
+    monkeypatch.setattr(trig.TrigBasisVmNorm, "derivative_maps",
+                        lambda self, dims: [0 * D for D in real(self, dims)])
+    worst, _, _ = _norm_worst(arm, (lo, hi), X, rng)
     assert worst > 0
