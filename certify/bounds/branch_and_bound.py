@@ -2,12 +2,13 @@
 
 The caller supplies ``evaluate(lo, hi, tag) -> upper bounds`` valid over each box (interval arithmetic) and
 the best value seen by sampling. Boxes whose bound still exceeds ``sampled + tol |sampled|`` are split in
-halves along their widest dimension (relative to the starting box), in batches so that one evaluation call
-serves many boxes; a half keeps the smaller of its own bound and its parent's (both hold on it). It stops when
-the bound is within tolerance or the work budget (boxes evaluated) is spent, so the result depends on the
-inputs alone, never on the machine's speed or load; a wall-clock cap exists only as a safety net and the
-result says when it fired (``BBResult.stopped``). The bound returned is valid either way, and the gap reached
-is reported.
+halves along their widest dimension (relative to the starting box, times the dimension's split weight when the
+caller gives weights: a joint counts more than a direction coordinate in c_u's search), in batches so that one
+evaluation call serves many boxes; a half keeps the smaller of its own bound and its parent's (both hold on
+it). It stops when the bound is within tolerance or the work budget (boxes evaluated) is spent, so the result
+depends on the inputs alone, never on the machine's speed or load; a wall-clock cap exists only as a safety
+net and the result says when it fired (``BBResult.stopped``). The bound returned is valid either way, and the
+gap reached is reported.
 
 A bound below the sampled value is a soundness bug and raises (the "sampled floor", `below_floor`). It is a
 tripwire, not part of any proof: the enclosures must be sound without it, and the tests check them with it
@@ -118,6 +119,7 @@ def maximize_bound(
     report: Callable[[int, float, float], None] | None = None,
     report_every: float = 5.0,
     names: list[str] | None = None,
+    split_weights: np.ndarray | None = None,
 ) -> BBResult:
     """Rigorous upper bound of ``sup f`` over the union of the starting boxes ``[lo[i], hi[i]]``.
 
@@ -141,6 +143,8 @@ def maximize_bound(
     report : called as ``report(boxes, bound so far, seconds)`` at most every ``report_every`` seconds while
         the search runs (progress on long searches)
     names : what each box dimension is, for the diagnosis of a search that stops short (`diagnose`)
+    split_weights : (d,) how much each dimension's relative width counts when choosing where to split (the
+        widest weighted one is halved); all 1 by default
     """
     t0 = time.perf_counter()
     lo, hi = np.atleast_2d(np.asarray(lo, float)), np.atleast_2d(np.asarray(hi, float))
@@ -165,6 +169,7 @@ def maximize_bound(
 
     target = sampled + tol * abs(sampled) + abs_tol
     span = np.where(hi.max(axis=0) > lo.min(axis=0), hi.max(axis=0) - lo.min(axis=0), 1.0)
+    weigh = np.ones(lo.shape[1]) if split_weights is None else np.asarray(split_weights, float)
     live = np.ones((len(lo), V), bool)
     if blocks > 1:
         N0, size = len(lo), V // blocks
@@ -197,7 +202,7 @@ def maximize_bound(
         rest = np.ones(len(bounds), bool)
         rest[pick] = False
         plo, phi, ptag = lo[pick], hi[pick], tags[pick]
-        dim = np.argmax((phi - plo) / span, axis=1)
+        dim = np.argmax(weigh * (phi - plo) / span, axis=1)
         mid = (plo[np.arange(k), dim] + phi[np.arange(k), dim]) / 2
         alo, ahi = plo.copy(), phi.copy()
         blo, bhi = plo.copy(), phi.copy()

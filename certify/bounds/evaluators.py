@@ -45,13 +45,28 @@ class PerVertex:
     vertices that cannot carry the sup); without columns, at every vertex, (N, V). The axis is ``blocks``
     equal contiguous blocks (`Enclosures.vertex_blocks`) and a box's columns stay in one."""
 
-    def __init__(self, fn: Callable, vertices: int, blocks: int = 1):
+    def __init__(self, fn: Callable, vertices: int, blocks: int = 1, split_weights: np.ndarray | None = None):
         self.fn, self.vertices, self.blocks = fn, int(vertices), int(blocks)
+        self.split_weights = split_weights  # how much each box dimension's relative width counts in a split
 
     def __call__(self, lo, hi, tags, columns=None) -> np.ndarray:
         if columns is None:
             columns = np.broadcast_to(np.arange(self.vertices), (len(lo), self.vertices))
         return self.fn(lo, hi, tags, np.asarray(columns))
+
+
+# A direction patch's coordinate counts half a joint's when the search chooses which dimension to split
+# (`maximize_bound`'s split_weights): measured on c_u, a joint's share of the excess of a box is larger than
+# a patch coordinate's of the same relative width (on four links at the sampled maximum: 12 % for joint
+# half-widths of 0.3 rad, 7 % for patch half-widths of 0.3 of the face's 2), and the rule reaches three-link
+# c_u's tolerance in 7,664 boxes instead of 10,580 and four-link c_u's gap after 20,000 boxes is 40 % instead
+# of 57 %, where counting them as a quarter did worse on both (10,196 boxes; 53 %).
+DIRECTION_SPLIT_WEIGHT = 0.5
+
+
+def _direction_weights(enc: Enclosures) -> np.ndarray:
+    """Split weights of a search over the inertial joints times a face patch."""
+    return np.concatenate([np.ones(len(enc.inertial_joints)), np.full(enc.n - 1, DIRECTION_SPLIT_WEIGHT)])
 
 
 def _axis(enc: Enclosures, key: str) -> tuple[int, int]:
@@ -131,7 +146,7 @@ def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
         tight_bound = (point(ratio) * point(jensen(lo[:, nq:], hi[:, nq:]))[:, None]).sup
         return np.minimum(tight_bound, (point(f.max(axis=2)) * point(s)[:, None]).sup)
 
-    return PerVertex(evaluate, *_axis(enc, "Vm"))
+    return PerVertex(evaluate, *_axis(enc, "Vm"), split_weights=_direction_weights(enc))
 
 
 def c_u_prime_upper(enc: Enclosures) -> PerVertex:
@@ -149,7 +164,7 @@ def c_u_prime_upper(enc: Enclosures) -> PerVertex:
         hmax = h.reshape(len(h), h.shape[1], -1).max(axis=2)
         return np.minimum(tight_bound, (point(hmax) * ival.sqr(point(s))[:, None]).sup)
 
-    return PerVertex(evaluate, *_axis(enc, "Vm"))
+    return PerVertex(evaluate, *_axis(enc, "Vm"), split_weights=_direction_weights(enc))
 
 
 # ---- gravity: g_u = sup ||G_u||, L_g = sup ||dG_u/dq|| ----------------------------------------------------

@@ -116,6 +116,7 @@ class Job:
                 blocks=getattr(evaluate, "blocks", 1),
                 tol=st.tol, max_boxes=st.max_boxes, max_seconds=st.max_seconds, batch=st.batch,
                 floor=st.floor, report=report, names=None if self.names is None else list(self.names),
+                split_weights=getattr(evaluate, "split_weights", None),
             )
         return res if cap >= res.bound else replace(res, bound=cap)
 

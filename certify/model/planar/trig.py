@@ -451,10 +451,22 @@ class TrigBasisVmNorm:
         mid = (lo + hi) / 2
         rad = np.maximum((point(hi) - point(mid)).sup, (point(mid) - point(lo)).sup)
         first = _rotated_norm_upper(mid, rad, scale)
-        if not second_order:
+        small = np.nonzero(half.sum(axis=1) <= SECOND_ORDER_REACH)[0] if second_order else []
+        if not len(small):
             return first
-        second = _second_order_norm(weighed, (Cm, Cr), (c0, r0), (bc, br), half, Ds, g3, scale)
-        return np.minimum(first, second)
+        s_ = small
+        Bm, Br, absB = Bm[s_], Br[s_], absB[s_]  # `weighed` reads these names: the small boxes' rows only
+        second = _second_order_norm(weighed, (Cm[s_], Cr[s_]), (c0[s_], r0[s_]), (bc[s_], br[s_]), half[s_],
+                                    Ds, g3, scale[s_])
+        first[small] = np.minimum(first[small], second)
+        return first
+
+
+# The second-order norm form is tried on boxes whose half-widths sum to at most this (rad): its remainder
+# grows as the square of that sum, and past it the mean-value form was the smaller on every arm measured
+# (four links: equal at half-widths 0.3 rad in each of 3 joints; three links: still 25 % smaller at 0.4 in
+# each of 2), so larger boxes skip its cost.
+SECOND_ORDER_REACH = 1.0
 
 
 def _second_order_norm(weighed, centre_T, centre_basis, box_basis, half, Ds, g3, scale) -> np.ndarray:
