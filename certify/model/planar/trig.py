@@ -157,16 +157,25 @@ class _BasisSum:
 
     def __init__(self, Pm: np.ndarray, Pr: np.ndarray):
         eps = np.finfo(float).eps
-        k = Pm.shape[2] + 2
-        self.Pm, self.Pr, self.absP = Pm, Pr, np.abs(Pm)
-        self.spread = Pr + k * eps / (1 - k * eps) * self.absP
+        N, V, nb, n, _ = Pm.shape
+        k = nb + 2
+        self.shape = (N, V, n, n)
+
+        def lay(A):  # (N, nb, V n n), contiguous: each sum is one batched product, without copies per call
+            return np.ascontiguousarray(np.moveaxis(np.broadcast_to(A, Pm.shape), 2, 1)).reshape(N, nb, -1)
+
+        Pm, Pr = lay(Pm), lay(Pr)
+        absP = np.abs(Pm)
+        self.Pm = Pm
+        self.spread = Pr + k * eps / (1 - k * eps) * absP
+        self.outer = absP + Pr
         self.inflate = 1 + 2 * k * eps
 
     def __call__(self, c: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        m = np.einsum("nb,nvbij->nvij", c, self.Pm, optimize=True)
-        rad = np.einsum("nb,nvbij->nvij", np.abs(c), self.spread, optimize=True)
-        rad = rad + np.einsum("nb,nvbij->nvij", r, self.absP + self.Pr, optimize=True)
-        return m, rad * self.inflate
+        # the rounding bound (gamma_{nb+2}) holds whatever order the product sums in
+        m = np.matmul(c[:, None, :], self.Pm)[:, 0]
+        rad = np.matmul(np.abs(c)[:, None, :], self.spread)[:, 0] + np.matmul(r[:, None, :], self.outer)[:, 0]
+        return m.reshape(self.shape), (rad * self.inflate).reshape(self.shape)
 
 
 def _shift_proven(T: list[list[ival.Interval]], shrinks: tuple[float, ...]) -> np.ndarray:
