@@ -32,10 +32,12 @@ class BBSettings:
     max_boxes : THE budget, in boxes evaluated per constant: the search and so the certificate depend on the
         spec and these settings only, never on the machine's speed or load (the CLI's ``--budget``).
         Measured at tol 0.01 (benchmarks/constants_table.py), the shipped problems of up to three links need
-        at most 37,543 boxes (planar3-coulomb's c_u; every other constant at most 655): the default is over
-        twice that. A box costs what its arm makes it cost (two worker processes): planar3's c_u takes 18 s
-        for its 37,543 boxes (0.5 ms each), so a 3-link search that does not converge stops after about 40 s;
-        a 4-link c_u box costs about 10 ms, hence the smaller default there (`MANY_LINKS_BOXES`).
+        at most 5,617 boxes (planar3-coulomb's c_u; every other constant at most 655), and a three-link arm
+        with centre-of-mass and length ranges 7,664 (benchmarks/arms/three-com-length.yaml): the default is
+        ten times that, for arms whose search is harder. A box costs what its arm makes it cost (two worker
+        processes): about 1-2 ms for a 3-link c_u box, so a 3-link search that does not converge stops within
+        a few minutes; a 4-link c_u box costs about 7 ms, hence the smaller default there
+        (`MANY_LINKS_BOXES`).
     max_seconds : a safety cap on wall-clock time per constant, above what the default budget takes on arms of
         up to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
     batch : boxes split per step; workers : processes evaluating each batch (results do not depend on it).
@@ -50,9 +52,9 @@ class BBSettings:
     workers: int = 2
     floor: bool = True
 
-    # Arms of 4+ links: a c_u box costs ~20 times a 3-link one, so the default budget is a quarter, which
-    # keeps such a run's enclosures under 5 minutes on two cores: planar4-coulomb's m1 meets its tolerance
-    # after 19,399 boxes (41 s) and its c_u spends the 20,000 (about 210 s, 10 ms a box)
+    # Arms of 4+ links: a c_u box costs several times a 3-link one, so the default budget is a quarter:
+    # planar4-coulomb's m1 meets its tolerance after 19,399 boxes (41 s) and its c_u spends the 20,000
+    # (about 150 s, 7 ms a box), as does c'_u when c_u's bound misses c'_u's tolerance
     MANY_LINKS: ClassVar[int] = 4
     MANY_LINKS_BOXES: ClassVar[int] = 20_000
 
