@@ -112,12 +112,25 @@ def m3_upper(enc: Enclosures) -> PerVertex:  # m3 = sup ||M - M_k||; section 2
 
 def _vm_u_at_corners(enc: Enclosures, lo, hi, faces, v):
     """Vm_u at the corner directions of each box's face patch (N, W, K, n, n) at the vertices v (N, W), the
-    corners X (N, K, n) and the scale s >= 1/min ||x|| (N,); the first ``len(enc.inertial_joints)`` columns
-    are joint angles."""
+    corners X (N, K, n), the scale s >= 1/min ||x|| (N,) and the coefficients (`Enclosures.Vm_u_at`); the
+    first ``len(enc.inertial_joints)`` columns are joint angles."""
     nq = len(enc.inertial_joints)
     c = enc.Vm_u_coefficients(lo[:, :nq], hi[:, :nq], v)
     X, s = face_corners(lo[:, nq:], hi[:, nq:], faces, enc.n)
-    return enc.Vm_u_at(c, X, v), X, s
+    return enc.Vm_u_at(c, X, v), X, s, c
+
+
+def _stacked_upper(enc: Enclosures, c, v) -> np.ndarray:
+    """``||[C_1 ... C_n]||_2`` with ``C_k = Vm_u(q, e_k)`` over each box (N, W): at least ``||Vm_u(q, v)||``
+    for every unit v (``sum_k v_k C_k = [C_1 ... C_n] (v kron I)``, and ``||v kron I|| = 1``), so a bound
+    over every direction at once (MATH.md section 8.4), whatever the patch. (The norm of the tall stack
+    [C_1; ...; C_n] bounds it too, but was never the smaller on four links: left out.)"""
+    n = enc.n
+    A = enc.Vm_u_at(c, np.broadcast_to(np.eye(n), (len(v), n, n)), v)  # (N, W, k, i, j) = C_k[i, j]
+    order = (0, 1, 2, 4, 3)  # [C_1' ; ... ; C_n'] (n^2, n), the transpose of [C_1 ... C_n]: the same norm
+    shape = A.inf.shape[:2] + (n * n, n)
+    St = ival.Interval(np.transpose(A.inf, order).reshape(shape), np.transpose(A.sup, order).reshape(shape))
+    return norm_upper(St)
 
 
 def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
@@ -129,7 +142,8 @@ def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
     nq = len(enc.inertial_joints)
 
     def evaluate(lo, hi, t, v):
-        A, X, s = _vm_u_at_corners(enc, lo, hi, t, v)
+        A, X, s, c = _vm_u_at_corners(enc, lo, hi, t, v)
+        stacked = _stacked_upper(enc, c, v)
         f = norm_upper(A)  # (N, W, K)
         xl = corner_norm_lower(X)  # (N, K)
         if tight is not None:
@@ -144,7 +158,7 @@ def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
                                                                   v[idx[0], idx[1]], X[idx[0], idx[2]]))
         ratio = (point(f) / point(xl)[:, None, :]).sup.max(axis=2)  # (N, W): max_j f(x_j) / ||x_j||
         tight_bound = (point(ratio) * point(jensen(lo[:, nq:], hi[:, nq:]))[:, None]).sup
-        return np.minimum(tight_bound, (point(f.max(axis=2)) * point(s)[:, None]).sup)
+        return np.minimum(np.minimum(tight_bound, (point(f.max(axis=2)) * point(s)[:, None]).sup), stacked)
 
     return PerVertex(evaluate, *_axis(enc, "Vm"), split_weights=_direction_weights(enc))
 
@@ -155,7 +169,7 @@ def c_u_prime_upper(enc: Enclosures) -> PerVertex:
     nq = len(enc.inertial_joints)
 
     def evaluate(lo, hi, t, v):
-        A, X, s = _vm_u_at_corners(enc, lo, hi, t, v)
+        A, X, s, _ = _vm_u_at_corners(enc, lo, hi, t, v)
         h = vector_norm_upper(matvec(A, X))  # (N, W, Kj, Kk)
         xl = corner_norm_lower(X)  # (N, K)
         ratio = (point(h) / (point(xl)[:, None, :, None] * point(xl)[:, None, None, :])).sup

@@ -214,3 +214,43 @@ def test_a_half_keeps_its_parents_bound_when_its_own_is_looser():
     f = lambda lo, hi, _t: np.where((hi - lo).max(axis=1) >= 2.0, 1.5, 3.0)  # noqa: E731
     res = maximize_bound(f, -np.ones((1, 1)), np.ones((1, 1)), [0], 1.0, tol=1e-3, max_boxes=64)
     assert res.bound == 1.5 and not res.converged
+
+
+@pytest.mark.parametrize("seed", [3, 6, 15, 27])
+def test_the_stacked_coriolis_bound_holds_for_every_direction_and_is_sharp_at_a_point(seed):
+    """``||[C_1 ... C_n]||`` over a joint box (c_u's direction-free bound) is at least ``||Vm_u(q, v)||`` for
+    random q in the box, unit v and parameter vertices, and on a point box it is that float norm to rounding
+    (so the stacking is the intended one: the tall stack [C_1; ...; C_n] has another norm)."""
+    from certify.bounds.evaluators import _stacked_upper
+    from tests.model.planar._arms import random_manipulator
+
+    arm = random_manipulator(seed)
+    enc = arm.enclosures()
+    rng = np.random.default_rng(seed)
+    joints = list(enc.inertial_joints)
+    n, d = arm.n, len(joints)
+    c = rng.uniform(-np.pi, np.pi, (4, d))
+    lo, hi = c - 0.2, c + 0.2
+    Vv = enc.vertex_counts["Vm"]
+    cols = np.broadcast_to(np.arange(Vv), (len(lo), Vv))
+    bound = _stacked_upper(enc, enc.Vm_u_coefficients(lo, hi, cols), cols).max(axis=1)
+    for r in range(len(lo)):
+        for _ in range(20):
+            q = rng.uniform(-np.pi, np.pi, n)
+            q[joints] = rng.uniform(lo[r], hi[r])
+            v = rng.normal(size=n)
+            v /= np.linalg.norm(v)
+            th = np.where(rng.random(arm.box.size) < 0.5, arm.box.lo, arm.box.hi)
+            assert np.linalg.norm(arm.Vm(q, v, th) - arm.Vm(q, v, arm.theta_k), 2) <= bound[r] * (1 + 1e-9)
+    # at a point the enclosure is a float matrix to rounding: the bound is [C_1 ... C_n]'s norm there
+    q = rng.uniform(-np.pi, np.pi, n)
+    pt = q[joints][None]
+    coef = enc.Vm_u_coefficients(pt, pt, cols[:1])
+    at = _stacked_upper(enc, coef, cols[:1])[0]  # (Vv,)
+    A = enc.Vm_u_at(coef, np.eye(n)[None], cols[:1])  # (1, Vv, k, i, j)
+    mid = (A.inf + A.sup)[0] / 2
+    ref = np.array([np.linalg.norm(np.hstack(list(mid[w])), 2) for w in range(Vv)])
+    np.testing.assert_allclose(at, ref, rtol=1e-6, atol=1e-12)
+    th = arm.box.nominal
+    assert np.linalg.norm(np.hstack([arm.Vm(q, e, th) - arm.Vm(q, e, arm.theta_k) for e in np.eye(n)]),
+                          2) <= at.max() * (1 + 1e-9) + 1e-12
