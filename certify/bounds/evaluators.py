@@ -60,7 +60,8 @@ class PerVertex:
 # a patch coordinate's of the same relative width (on four links at the sampled maximum: 12 % for joint
 # half-widths of 0.3 rad, 7 % for patch half-widths of 0.3 of the face's 2), and the rule reaches three-link
 # c_u's tolerance in 7,664 boxes instead of 10,580 and four-link c_u's gap after 20,000 boxes is 40 % instead
-# of 57 %, where counting them as a quarter did worse on both (10,196 boxes; 53 %).
+# of 57 %, where counting them as a quarter did worse on both (10,196 boxes; 53 %) (measured before
+# `_stacked_upper` was added).
 DIRECTION_SPLIT_WEIGHT = 0.5
 
 

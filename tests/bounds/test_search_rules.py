@@ -73,3 +73,31 @@ def test_a_search_short_of_its_budget_says_whether_more_boxes_would_help():
     assert moving.stopped == "budget" and "still improving" in moving.diagnosis
     done = maximize_bound(_lipschitz(0.0), lo, hi, [0], 1.0, tol=1e-2)
     assert done.converged and done.diagnosis == ""
+
+
+def test_split_weights_choose_the_dimension_that_is_halved():
+    """A dimension's relative width counts times its split weight: with weight 1/8 on the second of two
+    equally wide dimensions, it is halved only once the first is at most 1/8 of it (without weights the
+    check fails at the second split); with or without weights the bound is valid (the rule changes the
+    work, never the soundness)."""
+
+    def f(lo, hi, _t):  # sin(3 x) + sin(y) over boxes, Lipschitz 3 and 1
+        c, r = (lo + hi) / 2, (hi - lo) / 2
+        return np.sin(3 * c[:, 0]) + 3 * r[:, 0] + np.sin(c[:, 1]) + r[:, 1]
+
+    seen = []
+
+    def record(lo, hi, t):
+        seen.append(hi - lo)
+        return f(lo, hi, t)
+
+    lo, hi = np.zeros((1, 2)), np.full((1, 2), 2.0)
+    res = maximize_bound(record, lo, hi, [0], 1.9, tol=0.001, max_boxes=400, floor=False, batch=8,
+                         split_weights=np.array([1.0, 0.125]))
+    widths = np.vstack(seen)
+    # dyadic widths: a split of the second needs w0 < w1 / 8, so w0 <= w1 / 16 = (its half) / 8 after it
+    assert np.all((widths[:, 1] >= 2.0 - 1e-12) | (widths[:, 0] <= widths[:, 1] / 8 + 1e-12))
+    assert np.any(widths[:, 1] < 2.0), "the second dimension was never split"
+    plain = maximize_bound(f, lo, hi, [0], 1.9, tol=0.001, max_boxes=400, floor=False, batch=8)
+    true = max(np.sin(3 * x) for x in np.linspace(0, 2, 20001)) + 1.0
+    assert res.bound >= true - 1e-12 and plain.bound >= true - 1e-12

@@ -134,14 +134,7 @@ class TrigBasisM:
         half = np.maximum((point(qhi) - point(qc)).sup, (point(qc) - point(qlo)).sup)  # (N, d)
         maps = _derivative_maps(self.pairs, nb, dims)
         second = _second_order(form, W, (bc, br), (c0, r0), half, maps) if second_order else -np.inf
-        g3 = (2 * len(dims) + 4) * eps / (1 - (2 * len(dims) + 4) * eps)
-        for jj, D in enumerate(maps):
-            Dm, Dr = form(bc @ D.T, br @ np.abs(D).T)  # d b / d q_j over the box (D: entries 0/+-1, exact)
-            Cr = Cr + half[:, jj][:, None, None, None] * (np.abs(Dm) + Dr) * (1 + g3)
-        Cr = Cr * (1 + 2 * g3) + 1e-300
-        Tr = Tr + 1e-300
-        lo = np.maximum((point(Tm) - point(Tr)).inf, (point(Cm) - point(Cr)).inf)
-        hi = np.minimum((point(Tm) + point(Tr)).sup, (point(Cm) + point(Cr)).sup)
+        lo, hi = _intersect((Tm, Tr + 1e-300), (Cm, _mean_value(form, (Cm, Cr), (bc, br), half, maps)))
         T = [[ival.Interval(lo[..., i, j], hi[..., i, j]) for j in range(n)] for i in range(n)]
         best = _shift_proven(T, (0.0, 1e-9, 1e-6, 1e-3))
         # the transform: lambda_min(M) >= lambda_min(T) / sigma_max(W)^2 for lambda_min(T) > 0 (Ostrowski)
@@ -152,17 +145,17 @@ class TrigBasisM:
 
 class _BasisSum:
     """``sum_beta b_beta P_beta`` for basis values given as (mid, rad) (N, nb) and coefficients P as
-    mid +- rad (N, V, nb, n, n): the sum's midpoint and a radius covering P's and b's radii and every
-    rounding (nb + 2 terms, Higham's gamma)."""
+    mid +- rad (N, ..., nb, n, n), the basis axis third from last: the sum's midpoint and a radius covering
+    P's and b's radii and every rounding (nb + 2 terms, Higham's gamma), (N, ..., n, n)."""
 
     def __init__(self, Pm: np.ndarray, Pr: np.ndarray):
         eps = np.finfo(float).eps
-        N, V, nb, n, _ = Pm.shape
+        N, nb = Pm.shape[0], Pm.shape[-3]
         k = nb + 2
-        self.shape = (N, V, n, n)
+        self.shape = Pm.shape[:-3] + Pm.shape[-2:]
 
-        def lay(A):  # (N, nb, V n n), contiguous: each sum is one batched product, without copies per call
-            return np.ascontiguousarray(np.moveaxis(np.broadcast_to(A, Pm.shape), 2, 1)).reshape(N, nb, -1)
+        def lay(A):  # (N, nb, rest), contiguous: each sum is one batched product, without copies per call
+            return np.ascontiguousarray(np.moveaxis(np.broadcast_to(A, Pm.shape), -3, 1)).reshape(N, nb, -1)
 
         Pm, Pr = lay(Pm), lay(Pr)
         absP = np.abs(Pm)
@@ -171,11 +164,41 @@ class _BasisSum:
         self.outer = absP + Pr
         self.inflate = 1 + 2 * k * eps
 
+    def rows(self, idx: np.ndarray) -> _BasisSum:
+        """The same sums for the boxes ``idx`` only."""
+        out = object.__new__(_BasisSum)
+        out.Pm, out.spread, out.outer = self.Pm[idx], self.spread[idx], self.outer[idx]
+        out.inflate, out.shape = self.inflate, (len(idx),) + self.shape[1:]
+        return out
+
     def __call__(self, c: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         # the rounding bound (gamma_{nb+2}) holds whatever order the product sums in
         m = np.matmul(c[:, None, :], self.Pm)[:, 0]
         rad = np.matmul(np.abs(c)[:, None, :], self.spread)[:, 0] + np.matmul(r[:, None, :], self.outer)[:, 0]
         return m.reshape(self.shape), (rad * self.inflate).reshape(self.shape)
+
+
+def _mean_value(form: _BasisSum, centre: tuple[np.ndarray, np.ndarray], box_basis, half: np.ndarray,
+                maps: list[np.ndarray]) -> np.ndarray:
+    """The radius of the mean-value form ``T(q_c) + sum_j [-w_j, w_j] dT/dq_j(Q)`` about the centre's value
+    ``centre = (mid, rad)``: db/dq_j over the box is ``D_j b`` (entries 0/+-1, one per row: exact), each
+    term's and the sum's rounding bounded by gamma_{2d+4}."""
+    (_, Cr), (bc, br) = centre, box_basis
+    eps = np.finfo(float).eps
+    g3 = (2 * len(maps) + 4) * eps / (1 - (2 * len(maps) + 4) * eps)
+    pad = (slice(None), slice(None)) + (None,) * (Cr.ndim - 1)
+    for jj, D in enumerate(maps):
+        Dm, Dr = form(bc @ D.T, br @ np.abs(D).T)
+        Cr = Cr + half[pad][:, jj] * (np.abs(Dm) + Dr) * (1 + g3)
+    return Cr * (1 + 2 * g3) + 1e-300
+
+
+def _intersect(T: tuple[np.ndarray, np.ndarray], C: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, ...]:
+    """The ends (lo, hi), outward, of the intersection of two enclosures given as mid +- rad."""
+    (Tm, Tr), (Cm, Cr) = T, C
+    lo = np.maximum((point(Tm) - point(Tr)).inf, (point(Cm) - point(Cr)).inf)
+    hi = np.minimum((point(Tm) + point(Tr)).sup, (point(Cm) + point(Cr)).sup)
+    return lo, hi
 
 
 def _shift_proven(T: list[list[ival.Interval]], shrinks: tuple[float, ...]) -> np.ndarray:
@@ -425,48 +448,26 @@ class TrigBasisVmNorm:
         Ut, aUt = np.swapaxes(U, -1, -2)[:, None], np.swapaxes(aU, -1, -2)[:, None]
         Bm = Ut @ Am @ V[:, None]  # (M, nb, n, n): U' A_beta V
         Br = (aUt @ (Ar + g1 * np.abs(Am)) @ aV[:, None]) * (1 + 2 * k1 * eps)
-        k2 = nb + 2
-        g2 = k2 * eps / (1 - k2 * eps)
-        Tm = np.einsum("mb,mbis->mis", bc, Bm, optimize=True)
-        absB = np.abs(Bm)
-        Tr = np.einsum("mb,mbis->mis", np.abs(bc), Br + g2 * absB, optimize=True)
-        Tr = Tr + np.einsum("mb,mbis->mis", br, absB + Br, optimize=True)
-        Tr = Tr * (1 + 2 * k2 * eps) + 1e-300
+        form = _BasisSum(Bm, Br)
+        Tm, Tr = form(bc, br)
+        Tr = Tr + 1e-300
         scale = (_sigma_max(U) * _sigma_max(V)).sup
         if centre is None:
             return _rotated_norm_upper(Tm, Tr, scale)
         b0, half, Ds = centre
         c0 = np.stack([(b.inf + b.sup) / 2 for b in b0], -1)
         r0 = np.stack([(b.sup - b.inf) / 2 for b in b0], -1) * (1 + 4 * eps)
-
-        def weighed(wc, wr):  # sum_beta w_beta B_beta for basis weights w as mid +- rad: (mid, rad)
-            m = np.einsum("mb,mbis->mis", wc, Bm, optimize=True)
-            r = np.einsum("mb,mbis->mis", np.abs(wc), Br + g2 * absB, optimize=True)
-            r = r + np.einsum("mb,mbis->mis", wr, absB + Br, optimize=True)
-            return m, r * (1 + 2 * k2 * eps) + 1e-300
-
-        Cm, Cr = weighed(c0, r0)
-        d = len(Ds)
-        g3 = (nb + 2 * d + 4) * eps / (1 - (nb + 2 * d + 4) * eps)
-        # the mean-value form T(q_c) + sum_j [-w_j, w_j] dT/dq_j(Q), intersected with the basis form above
-        Mr = Cr.copy()
-        for jj, D in enumerate(Ds):
-            Dm, Dr = weighed(bc @ D.T, br @ np.abs(D).T)  # D has entries 0/+-1, one per row: exact
-            Mr = Mr + half[:, jj][:, None, None] * (np.abs(Dm) + Dr * (1 + g3))
-        Mr = Mr * (1 + 2 * g3) + 1e-300
+        Cm, Cr = form(c0, r0)
         # both enclosures hold, so their intersection does (ends outward; mid +- rad covering them)
-        lo = np.maximum((point(Tm) - point(Tr)).inf, (point(Cm) - point(Mr)).inf)
-        hi = np.minimum((point(Tm) + point(Tr)).sup, (point(Cm) + point(Mr)).sup)
+        lo, hi = _intersect((Tm, Tr), (Cm, _mean_value(form, (Cm, Cr), (bc, br), half, Ds)))
         mid = (lo + hi) / 2
         rad = np.maximum((point(hi) - point(mid)).sup, (point(mid) - point(lo)).sup)
         first = _rotated_norm_upper(mid, rad, scale)
         small = np.nonzero(half.sum(axis=1) <= SECOND_ORDER_REACH)[0] if second_order else []
         if not len(small):
             return first
-        s_ = small
-        Bm, Br, absB = Bm[s_], Br[s_], absB[s_]  # `weighed` reads these names: the small boxes' rows only
-        second = _second_order_norm(weighed, (Cm[s_], Cr[s_]), (c0[s_], r0[s_]), (bc[s_], br[s_]), half[s_],
-                                    Ds, g3, scale[s_])
+        second = _second_order_norm(form.rows(small), (Cm[small], Cr[small]), (c0[small], r0[small]),
+                                    (bc[small], br[small]), half[small], Ds, scale[small])
         first[small] = np.minimum(first[small], second)
         return first
 
@@ -478,7 +479,7 @@ class TrigBasisVmNorm:
 SECOND_ORDER_REACH = 1.0
 
 
-def _second_order_norm(weighed, centre_T, centre_basis, box_basis, half, Ds, g3, scale) -> np.ndarray:
+def _second_order_norm(form: _BasisSum, centre_T, centre_basis, box_basis, half, Ds, scale) -> np.ndarray:
     """MATH.md section 8.4 for the norm: ``T(q) = U' Vm_u(q, x) V`` is its degree-one Taylor polynomial
     about the box's centre plus a remainder R in the interval matrix ``sum_{i<=j} [d_i d_j] H_ij`` (H_ij the
     second derivatives over the box, d = q - q_c: ``[0, w_i^2]`` on the diagonal, where a sign is kept, and
@@ -489,13 +490,14 @@ def _second_order_norm(weighed, centre_T, centre_basis, box_basis, half, Ds, g3,
     eps = np.finfo(float).eps
     (Cm, Cr), (c0, r0), (bc, br) = centre_T, centre_basis, box_basis
     d = len(Ds)
-    grads = [weighed(c0 @ D.T, r0 @ np.abs(D).T) for D in Ds]  # dT/dq_j at the centre
+    g3 = (2 * d + 4) * eps / (1 - (2 * d + 4) * eps)  # sums of up to d + 2 terms and their products
+    grads = [form(c0 @ D.T, r0 @ np.abs(D).T) for D in Ds]  # dT/dq_j at the centre
     rem_lo = np.zeros_like(Cm)
     rem_hi = np.zeros_like(Cm)
     for i in range(d):
         for j in range(i, d):
             DD = Ds[i] @ Ds[j]  # d2 b / dq_i dq_j = D_i D_j b (entries 0/+-1, one per row: exact)
-            Hm, Hr = weighed(bc @ DD.T, br @ np.abs(DD).T)
+            Hm, Hr = form(bc @ DD.T, br @ np.abs(DD).T)
             Hr = Hr * (1 + g3) + 1e-300
             if i == j:  # d_i^2 / 2 in [0, w_i^2 / 2]: the product keeps the second derivative's sign
                 w = (point(half[:, i]) * point(half[:, i]) / 2.0).sup[:, None, None]

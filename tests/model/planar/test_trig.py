@@ -92,8 +92,8 @@ def test_a_wrong_derivative_is_caught(monkeypatch):
 
 
 def _norm_worst(arm, boxes, X, rng, second_order=True):
-    """max over boxes of (sampled ||Vm_u(q, x)|| - its bound), >= nothing when sound (<= 0), the bounds and
-    the largest sampled norms per box."""
+    """max over boxes of (largest sampled ||Vm_u(q, x)|| - its bound), <= 0 when every bound is sound; the
+    bounds and the largest sampled norms per box."""
     enc = arm.enclosures()
     tight = enc.tight_forms()
     joints = list(enc.inertial_joints)
