@@ -134,12 +134,16 @@ def _stacked_upper(enc: Enclosures, c, v) -> np.ndarray:
     return norm_upper(St)
 
 
-def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
+def c_u_upper(enc: Enclosures, tight: TightForms | None, known: float = -np.inf) -> PerVertex:
     """On a face patch, v = x/||x|| with x = sum_j lam_j x_j: by convexity and 1-homogeneity
     ||Vm_u(v)|| <= (sum_j lam_j ||x_j|| / ||x||) max_j ||Vm_u(x_j)|| / ||x_j|| with lam the multilinear
     weights, and the norm's interpolation error bounds the ratio by 1 + sum_k h_k^2 / (8 min ||x||^2)
     (`jensen`): second order in the patch size, where the plain scale s (1 / min ||x||) is first order away
-    from the face centre. Per vertex, the smaller of the two."""
+    from the face centre. Per vertex, the smaller of the two.
+
+    ``known`` is a value c_u is known to reach (the sampled one): it only chooses where the tight form is
+    worth its cost, never a bound (a vertex whose bound is at most it is dropped whatever the entries
+    below it are)."""
     nq = len(enc.inertial_joints)
 
     def evaluate(lo, hi, t, v):
@@ -147,18 +151,22 @@ def c_u_upper(enc: Enclosures, tight: TightForms | None) -> PerVertex:
         stacked = _stacked_upper(enc, c, v)
         f = norm_upper(A)  # (N, W, K)
         xl = corner_norm_lower(X)  # (N, K)
+        J = jensen(lo[:, nq:], hi[:, nq:])
         if tight is not None:
-            # the tight bound only where the cheap one exceeds the best midpoint value of the box: elsewhere
-            # the entry cannot be the box's maximum
+            # the tight bound only where the cheap one exceeds the best midpoint value of the box (elsewhere
+            # the entry cannot be the box's maximum) and could carry its vertex above the known value (else
+            # the vertex is dropped either way), and not at vertices whose bound over every direction is
+            # already at most the known value
             approx = np.linalg.norm((A.inf + A.sup) / 2, 2, axis=(-2, -1)) / xl[:, None, :]
-            top = (f / xl[:, None, :]) > approx.reshape(len(f), -1).max(axis=1)[:, None, None]
+            floor = np.maximum(approx.reshape(len(f), -1).max(axis=1), known / J)
+            top = ((f / xl[:, None, :]) > floor[:, None, None]) & (stacked > known)[:, :, None]
             idx = np.nonzero(top)  # (box, vertex slot, corner) triples
             if len(idx[0]):
                 f = f.copy()
                 f[idx] = np.minimum(f[idx], tight.Vm_u_norm_upper(lo[:, :nq], hi[:, :nq], idx[0],
                                                                   v[idx[0], idx[1]], X[idx[0], idx[2]]))
         ratio = (point(f) / point(xl)[:, None, :]).sup.max(axis=2)  # (N, W): max_j f(x_j) / ||x_j||
-        tight_bound = (point(ratio) * point(jensen(lo[:, nq:], hi[:, nq:]))[:, None]).sup
+        tight_bound = (point(ratio) * point(J)[:, None]).sup
         return np.minimum(np.minimum(tight_bound, (point(f.max(axis=2)) * point(s)[:, None]).sup), stacked)
 
     return PerVertex(evaluate, *_axis(enc, "Vm"), split_weights=_direction_weights(enc))

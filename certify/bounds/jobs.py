@@ -173,15 +173,15 @@ class Searches:
         self.stats: dict[str, BBResult] = {}
 
     def run(self, name: str, evaluate: Callable, lo: np.ndarray, hi: np.ndarray, tags, sampled: Bound,
-            sign: float = 1.0, cap: float = np.inf, capped_by: str = "", names=None) -> Bound:
+            sign: float = 1.0, cap: float = np.inf, capped_by: str = "", names=None, note: str = "") -> Bound:
         """The bound of ``sup sign * evaluate`` over the boxes ``[lo[i], hi[i]]`` (tags per box), kept
         within ``cap`` (an upper bound proven by other means, named ``capped_by``); ``names`` say what each
-        box dimension is."""
+        box dimension is, ``note`` what the method adds about the boxes."""
         job = Job(name, evaluate, lo, hi, tags, sampled, sign, self.settings, self.progress,
                   None if names is None else tuple(names))
-        return self.finish(job, job(cap), capped_by)
+        return self.finish(job, job(cap), capped_by, note)
 
-    def finish(self, job: Job, res: BBResult, capped_by: str = "") -> Bound:
+    def finish(self, job: Job, res: BBResult, capped_by: str = "", note: str = "") -> Bound:
         """The constant of a finished search: its value, gap, and how it was found."""
         self.stats[job.name] = res
         value = job.sign * res.bound
@@ -194,6 +194,7 @@ class Searches:
             f"interval branch and bound: {res.boxes} boxes, gap {gap * 100:.3g} %"
             + STOPPED_NOTE[res.stopped]
             + (f": {res.diagnosis}" if res.diagnosis else "")
+            + note
             + self.note
         )
         return Bound(s_val, value, True, how, job.sampled.argmax, job.sampled.evaluations + res.boxes)

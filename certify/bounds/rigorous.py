@@ -62,37 +62,67 @@ def _joint_names(joints) -> list[str]:
 
 def _starting_boxes(enc: Enclosures, joint_box: np.ndarray) -> Boxes:
     """The searches' starting boxes, built once: the inertial joints' box, the gravity joints' box, and the
-    inertial joints times each whole cube face (lo, hi, faces)."""
+    inertial joints times each whole cube face (lo, hi, faces); and the same two over half the inertial box
+    when the arm is its own mirror image (`_half`), for the searches of M_u's and Vm_u's extremes."""
     inertial, gravity = list(enc.inertial_joints), list(enc.gravity_joints)
     mlo, mhi = joint_box[inertial, 0][None, :], joint_box[inertial, 1][None, :]
+    hlo, hhi = _half(enc, mlo, mhi)
     return {
         "inertial": (mlo, mhi),
         "gravity": (joint_box[gravity, 0][None, :], joint_box[gravity, 1][None, :]),
         "faces": face_boxes(mlo, mhi, enc.n),
+        "inertial_half": (hlo, hhi),
+        "faces_half": face_boxes(hlo, hhi, enc.n),
     }
+
+
+def _half(enc: Enclosures, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Half the inertial box Q, when that is enough: if the arm is its own mirror image
+    (`Enclosures.mirror_symmetric`: M_u(-q) = M_u(q), Vm_u(-q, v) = -Vm_u(q, v), the parameter box mapped onto
+    itself) and Q = -Q, then every value of lambda(M), ||M_u||, ||Vm_u(q, v)|| and ||Vm_u(q, v) v|| on Q is
+    taken on ``Q+ = {q in Q: q_j >= 0}`` (q or -q is in it), j the widest joint; otherwise Q itself."""
+    if not (enc.mirror_symmetric and lo.shape[1] and np.array_equal(lo, -hi)):
+        return lo, hi
+    j = int(np.argmax(hi[0] - lo[0]))
+    if not hi[0, j] > 0:
+        return lo, hi
+    lo = lo.copy()
+    lo[0, j] = 0.0
+    return lo, hi
+
+
+MIRROR_NOTE = "; over half the joint box (the arm is its own mirror image: q -> -q)"
+
+
+def _note(boxes: Boxes) -> str:
+    """What the method of a search over ``inertial_half`` says of its box."""
+    return "" if np.array_equal(boxes["inertial_half"][0], boxes["inertial"][0]) else MIRROR_NOTE
 
 
 def _inertia(
     enc: Enclosures, boxes: Boxes, sampled: Constants, searches: Searches
 ) -> tuple[Bound, Bound, Bound]:
     """m1 (a lower bound: the search runs on -lambda_min), m2, m3."""
-    lo, hi = boxes["inertial"]
+    lo, hi = boxes["inertial_half"]
+    note = _note(boxes)
     tight = enc.tight_forms()
     q = _joint_names(enc.inertial_joints)
-    m1 = searches.run("m1", m1_lower(enc, tight), lo, hi, [0], sampled.m1, sign=-1.0, names=q)
-    m2 = searches.run("m2", m2_upper(enc), lo, hi, [0], sampled.m2, names=q)
-    m3 = searches.run("m3", m3_upper(enc), lo, hi, [0], sampled.m3, names=q)
+    m1 = searches.run("m1", m1_lower(enc, tight), lo, hi, [0], sampled.m1, sign=-1.0, names=q, note=note)
+    m2 = searches.run("m2", m2_upper(enc), lo, hi, [0], sampled.m2, names=q, note=note)
+    m3 = searches.run("m3", m3_upper(enc), lo, hi, [0], sampled.m3, names=q, note=note)
     return m1, m2, m3
 
 
 def _coriolis(enc: Enclosures, boxes: Boxes, sampled: Constants, searches: Searches) -> tuple[Bound, Bound]:
     """c_u, then c'_u capped by c_u's bound (c'_u <= c_u): the two most expensive searches."""
-    lo, hi, faces = boxes["faces"]
+    lo, hi, faces = boxes["faces_half"]
+    note = _note(boxes)
     names = _joint_names(enc.inertial_joints) + [f"the direction patch's coordinate {k + 1}"
                                                  for k in range(lo.shape[1] - len(enc.inertial_joints))]
-    c_u = searches.run("c_u", c_u_upper(enc, enc.tight_forms()), lo, hi, faces, sampled.c_u, names=names)
+    c_u = searches.run("c_u", c_u_upper(enc, enc.tight_forms(), known=sampled.c_u.sampled), lo, hi, faces,
+                       sampled.c_u, names=names, note=note)
     c_up = searches.run("c_u_prime", c_u_prime_upper(enc), lo, hi, faces, sampled.c_u_prime, cap=c_u.bound,
-                        capped_by="c_u's bound (c'_u <= c_u)", names=names)
+                        capped_by="c_u's bound (c'_u <= c_u)", names=names, note=note)
     return c_u, c_up
 
 

@@ -65,6 +65,10 @@ class Enclosures(Protocol):
     vertex_blocks : how many equal contiguous blocks each axis is made of: a row of ``vertices`` stays within
         one block (a planar arm's blocks are its length vertices, each with its own regressor)
     method_note : what a constant's method string adds about these enclosures ("" when nothing)
+    mirror_symmetric : whether the arm's mirror image is the arm: ``M(-q) = M(q)`` and ``Vm(-q, v) =
+        -Vm(q, v)`` over the inertial joints, for the nominal and for every parameter vector of the box (which
+        the mirror maps onto itself), so that M_u's and Vm_u's extremes over a joint box symmetric about 0
+        are those over half of it
     """
 
     @property
@@ -87,6 +91,9 @@ class Enclosures(Protocol):
 
     @property
     def method_note(self) -> str: ...
+
+    @property
+    def mirror_symmetric(self) -> bool: ...
 
     # the true inertia and the unknown parts, per vertex
     def M(self, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None) -> ival.Interval:

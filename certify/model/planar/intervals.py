@@ -328,6 +328,17 @@ class IntervalArm:
             notes.append(f"; uncertain lengths at the {len(self.length_vertices)} vertices of (l, l^2)")
         return "".join(notes)
 
+    @property
+    def mirror_symmetric(self) -> bool:
+        """Reflecting a planar arm in a fixed line through its base negates every joint angle and velocity
+        and every centre of mass's lateral offset c_y (lengths, masses, c_x, inertias and the payload stay),
+        and keeps the kinetic energy: ``M(-q; -c_y) = M(q; c_y)``, so ``Vm(-q, v; -c_y) = -Vm(q, v; c_y)``
+        (the Christoffel symbols are M's first derivatives). The mirror is the arm when the controller's c_y
+        are 0 and each c_y's range is symmetric about 0, exactly as written."""
+        b, lay = self.arm.box, self.arm.layout
+        return all(b.nominal_exact[j] == 0 and float(b.nominal[j]) == 0.0 and b.lo_exact[j] == -b.hi_exact[j]
+                   for j in lay.indices(lay.com_y))
+
     # --- regressors (coefficients of pi), any joint dims ----------------------------------------------
     def _lengths(self, kinematic: list[ival.Interval] | None) -> list[ival.Interval]:
         return _scalar_lengths(kinematic if kinematic is not None else self.pv.lengths)
