@@ -43,7 +43,8 @@ def _arm(rng, n, cy=None, limits=None):
         for i in range(n)
     )
     robot = PlanarRobot(gravity=_u(9.81), links=links, payload=Payload(_u(0.5, 0.0, 1.0)),
-                        joint_limits=limits, friction=Friction(viscous=(_u(0.0),) * n, coulomb=(0.0,) * n, disturbance=0.0))
+                        joint_limits=limits,
+                        friction=Friction(viscous=(_u(0.0),) * n, coulomb=(0.0,) * n, disturbance=0.0))
     return manipulator_for(robot)
 
 
