@@ -53,8 +53,9 @@ class BBSettings:
     floor: bool = True
 
     # Arms of 4+ links: a c_u box costs several times a 3-link one, so the default budget is a quarter:
-    # planar4-coulomb's m1 meets its tolerance after 19,399 boxes (41 s) and its c_u spends the 20,000
-    # (about 150 s, 7 ms a box), as does c'_u when c_u's bound misses c'_u's tolerance
+    # planar4-coulomb's m1 meets its tolerance after 13,783 boxes (half the joint box: the arm is its own
+    # mirror image) and its c_u spends the 20,000 (7-10 ms a box on 2 cores), as does c'_u when c_u's bound
+    # misses c'_u's tolerance: about 4.5 minutes of enclosure in all on the slower of the days measured
     MANY_LINKS: ClassVar[int] = 4
     MANY_LINKS_BOXES: ClassVar[int] = 20_000
 
