@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from .load import load_spec as load_spec
 from .load import parse_spec as parse_spec
+from .types import Body as Body
+from .types import BodyInertia as BodyInertia
 from .types import ControllerSpec as ControllerSpec
+from .types import DHJoint as DHJoint
+from .types import DHRobot as DHRobot
 from .types import Friction as Friction
 from .types import Limits as Limits
 from .types import Link as Link
@@ -14,6 +18,7 @@ from .types import PointToPoint as PointToPoint
 from .types import Requirements as Requirements
 from .types import SimulationSpec as SimulationSpec
 from .types import Sinusoid as Sinusoid
+from .types import SpatialPayload as SpatialPayload
 from .types import Spec as Spec
 from .types import Trajectory as Trajectory
 from .types import TrajectoryBounds as TrajectoryBounds
@@ -22,7 +27,11 @@ from .types import Written as Written
 from .types import exact as exact
 
 __all__ = [
+    "Body",
+    "BodyInertia",
     "ControllerSpec",
+    "DHJoint",
+    "DHRobot",
     "Friction",
     "Limits",
     "Link",
@@ -32,6 +41,7 @@ __all__ = [
     "Requirements",
     "SimulationSpec",
     "Sinusoid",
+    "SpatialPayload",
     "Spec",
     "Trajectory",
     "TrajectoryBounds",

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import hashlib
+import itertools
 import math
 import os
 import re
@@ -33,7 +34,11 @@ from certify.files import IsFolder, NotRegular, TooLarge, read_regular
 from certify.spec import ranges as R
 from certify.spec.ranges import Range
 from certify.spec.types import (
+    Body,
+    BodyInertia,
     ControllerSpec,
+    DHJoint,
+    DHRobot,
     Friction,
     Limits,
     Link,
@@ -43,6 +48,7 @@ from certify.spec.types import (
     Requirements,
     SimulationSpec,
     Sinusoid,
+    SpatialPayload,
     Spec,
     Trajectory,
     TrajectoryBounds,
@@ -538,9 +544,151 @@ def _friction(node: Any, path: str, n: int) -> Friction:
     )
 
 
+# -- spatial arms (SPEC.md section 2, "Spatial arms") ------------------------------------------------------
+
+_MOMENTS = ("xx", "yy", "zz")
+_PRODUCTS = ("xy", "xz", "yz")
+
+
+def _xyz(node: Any, path: str) -> tuple[Uncertain, Uncertain, Uncertain]:
+    """A centre of mass [x, y, z] in m, each entry possibly uncertain."""
+    if not isinstance(node, list) or len(node) != 3:
+        raise _Invalid(path, "expected [x, y, z]: three numbers in m (each may be uncertain)", node)
+    x, y, z = (_uncertain(item, f"{path}[{i}]", R.COM) for i, item in enumerate(node))
+    return x, y, z
+
+
+def _psd3(A: list[list[Fraction]]) -> bool:
+    """A symmetric 3x3 matrix of rationals is positive semidefinite: every principal minor is >= 0."""
+    minors = [A[i][i] for i in range(3)]
+    minors += [A[i][i] * A[j][j] - A[i][j] * A[j][i] for i, j in ((0, 1), (0, 2), (1, 2))]
+    det = (A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1])
+           - A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0])
+           + A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]))
+    return all(x >= 0 for x in minors) and det >= 0
+
+
+def _check_consistent(inertia: BodyInertia, path: str) -> None:
+    """Refuse an inertia that no rigid body has, anywhere in its box. Principal moments obeying the triangle
+    inequality is ``(tr I / 2) 1 - I`` positive semidefinite (which makes I so too); that set is convex, so
+    the box is inside it when its vertices are. Exact, on the decimals written."""
+    names = _MOMENTS + _PRODUCTS
+    ends = [(getattr(inertia, k).lo_exact, getattr(inertia, k).hi_exact) for k in names]
+    for corner in itertools.product(*[(lo, hi) if lo != hi else (lo,) for lo, hi in ends]):
+        xx, yy, zz, xy, xz, yz = corner
+        h = (xx + yy + zz) / 2
+        if not _psd3([[h - xx, -xy, -xz], [-xy, h - yy, -yz], [-xz, -yz, h - zz]]):
+            uncertain = any(lo != hi for lo, hi in ends)
+            at = " at " + ", ".join(f"{k} = {float(v):g}" for k, v in zip(names, corner, strict=True))
+            raise _Invalid(
+                path,
+                f"physically inconsistent inertia{at if uncertain else ''}: no rigid body has it (each "
+                "principal moment must be at most the sum of the other two, which also makes it positive "
+                "semidefinite)",
+                hint="a body whose inertia matters about one axis only may give each other axis half of it",
+            )
+
+
+def _body_inertia(node: Any, path: str) -> BodyInertia:
+    """xx, yy, zz (required) and xy, xz, yz (default 0) about the centre of mass, kg m^2; consistent."""
+    m = _mapping(node, path, _MOMENTS + _PRODUCTS, required=_MOMENTS)
+    inertia = BodyInertia(
+        **{k: _uncertain(m[k], _key(path, k), R.INERTIA) for k in _MOMENTS},
+        **{k: _optional(m, k, path, _uncertain_in(R.PRODUCT_OF_INERTIA), Uncertain.exact(0))
+           for k in _PRODUCTS},
+    )
+    _check_consistent(inertia, path)
+    return inertia
+
+
+_NO_INERTIA = BodyInertia(*(Uncertain.exact(0),) * 6)
+_ORIGIN = (Uncertain.exact(0),) * 3
+
+
+def _body(node: Any, path: str) -> Body:
+    keys = ("mass", "com", "inertia")
+    m = _mapping(node, path, keys, required=keys)
+    return Body(
+        mass=_uncertain(m["mass"], _key(path, "mass"), R.MASS),
+        com=_xyz(m["com"], _key(path, "com")),
+        inertia=_body_inertia(m["inertia"], _key(path, "inertia")),
+    )
+
+
+def _spatial_payload(node: Any, path: str) -> SpatialPayload:
+    """mass (required), com (default the flange's origin), inertia or inertia_per_kg (default none)."""
+    m = _mapping(node, path, ("mass", "com", "inertia", "inertia_per_kg"), required=("mass",))
+    if "inertia" in m and "inertia_per_kg" in m:
+        raise _Invalid(path, "expected one of 'inertia' or 'inertia_per_kg', not both")
+    per_kg = "inertia_per_kg" in m
+    key = "inertia_per_kg" if per_kg else "inertia"
+    return SpatialPayload(
+        mass=_uncertain(m["mass"], _key(path, "mass"), R.MASS),
+        com=_optional(m, "com", path, _xyz, _ORIGIN),
+        inertia=_optional(m, key, path, _body_inertia, _NO_INERTIA),
+        per_kg=per_kg,
+    )
+
+
+def _dh_joint(node: Any, path: str) -> tuple[DHJoint, Interval | None]:
+    """One DH row and its exact limits."""
+    keys = ("a", "d", "alpha", "offset", "limits", "armature")
+    m = _mapping(node, path, keys, required=("a", "d", "alpha"))
+    limits = _optional(m, "limits", path, _limit_pair, None)
+    joint = DHJoint(
+        a=_number(m["a"], _key(path, "a"), R.DH_LENGTH),
+        d=_number(m["d"], _key(path, "d"), R.DH_LENGTH),
+        alpha=_number(m["alpha"], _key(path, "alpha"), R.ANGLE),
+        offset=_optional(m, "offset", path, _in(R.ANGLE), Written(Fraction(0))),
+        limits=None if limits is None else _float_pair(limits),
+        armature=_optional(m, "armature", path, _uncertain_in(R.INERTIA), Uncertain.exact(0)),
+    )
+    return joint, limits
+
+
+def _gravity_vector(node: Any, path: str) -> tuple[Written, Written, Written]:
+    if not isinstance(node, list) or len(node) != 3:
+        raise _Invalid(path, "expected [gx, gy, gz] in m/s^2, in the base frame", node)
+    g = [_number(x, f"{path}[{i}]", R.GRAVITY_COMPONENT) for i, x in enumerate(node)]
+    if sum(x.exact ** 2 for x in g) > R.GRAVITY.hi ** 2:
+        raise _Invalid(path, f"expected a gravity of magnitude at most {float(R.GRAVITY.hi):g} m/s^2", node)
+    return g[0], g[1], g[2]
+
+
+def _dh_robot(node: Any, path: str) -> tuple[DHRobot, tuple[Interval, ...] | None]:
+    """A DH arm and its exact joint limits (a joint without limits: the whole range of angles)."""
+    keys = ("kind", "convention", "gravity", "joints", "links", "payload", "friction")
+    m = _mapping(node, path, keys)
+    convention = _choice(_required(m, "convention", path), _key(path, "convention"), ("standard", "modified"))
+    gravity = _gravity_vector(_required(m, "gravity", path), _key(path, "gravity"))
+    rows, rows_path = _required(m, "joints", path), _key(path, "joints")
+    if not isinstance(rows, list) or not 1 <= len(rows) <= MAX_LINKS:
+        raise _Invalid(rows_path, f"expected a list of 1 to {MAX_LINKS} joints, base to tip", rows)
+    parsed = [_dh_joint(row, f"{rows_path}[{i}]") for i, row in enumerate(rows)]
+    n = len(parsed)
+    links = _vector(_required(m, "links", path), _key(path, "links"), n, _body)
+    robot = DHRobot(
+        convention="standard" if convention == "standard" else "modified",
+        gravity=gravity,
+        joints=tuple(j for j, _ in parsed),
+        links=links,
+        payload=_optional(m, "payload", path, _spatial_payload, None),
+        friction=_friction(_section(m, "friction"), _key(path, "friction"), n),
+    )
+    if all(lim is None for _, lim in parsed):
+        return robot, None
+    whole = (R.ANGLE.lo, R.ANGLE.hi)
+    return robot, tuple(whole if lim is None else lim for _, lim in parsed)
+
+
 def _robot(node: Any, path: str) -> tuple[PlanarRobot, tuple[Interval, ...] | None]:
     """The robot and its exact joint limits (to check the trajectory against)."""
     kind = _kind(node, path, ("planar", "dh", "urdf"))
+    if kind == "dh":  # read and checked in full, so that its errors come first, then refused
+        _dh_robot(node, path)
+        message = ("robot kind 'dh' is read and checked, but this version certifies planar arms only "
+                   "(spatial arms are in progress)")
+        raise _Invalid(_key(path, "kind"), message)
     if kind != "planar":
         message = f"robot kind '{kind}' is not supported yet: this version reads planar arms"
         raise _Invalid(_key(path, "kind"), message)

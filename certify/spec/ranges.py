@@ -17,7 +17,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 __all__ = [
-    "Range", "GRAVITY", "LENGTH", "MASS", "COM", "INERTIA", "VISCOUS", "COULOMB", "DISTURBANCE", "ANGLE",
+    "Range", "GRAVITY", "LENGTH", "MASS", "COM", "INERTIA", "PRODUCT_OF_INERTIA", "DH_LENGTH",
+    "GRAVITY_COMPONENT", "VISCOUS", "COULOMB", "DISTURBANCE", "ANGLE",
     "PHASE", "OMEGA", "DURATION", "VELOCITY", "ACCELERATION", "ALPHA", "GAIN", "GAIN_MIN_EIGENVALUE",
     "GAIN_LIMIT", "TORQUE", "INITIAL_ERROR", "TRACKING_ERROR", "SIM_DURATION", "SIM_RUNS", "SIM_WORK",
     "SEED_MAX", "NAME_MAX", "DESCRIPTION_MAX", "TABLE", "markdown_table",
@@ -67,6 +68,9 @@ LENGTH = _r("1e-6", 100, "m")
 MASS = _r(0, "1e4", "kg")  # per link or payload; the heaviest industrial arms weigh a few tonnes in all
 COM = _r(-100, 100, "m")
 INERTIA = _r(0, "1e7", "kg m^2")  # 1e4 kg spread over 100 m is ~1e7
+PRODUCT_OF_INERTIA = _r("-1e7", "1e7", "kg m^2")
+DH_LENGTH = _r(-100, 100, "m")  # a DH row's a and d (signed)
+GRAVITY_COMPONENT = _r(-100, 100, "m/s^2")  # a spatial arm's gravity vector, per component
 VISCOUS = _r(0, "1e6", "N m s/rad")
 COULOMB = _r(0, "1e7", "N m")
 DISTURBANCE = _r(0, "1e7", "N m")
@@ -96,11 +100,15 @@ TABLE: tuple[tuple[str, Range], ...] = (
     ("robot.links[i].length", LENGTH),
     ("robot.links[i].mass, robot.payload.mass", MASS),
     ("robot.links[i].com (and com.x, com.y)", COM),
-    ("robot.links[i].inertia", INERTIA),
+    ("robot.links[i].inertia (planar; spatial: xx, yy, zz), robot.joints[i].armature", INERTIA),
+    ("robot.links[i].inertia xy, xz, yz (spatial arms)", PRODUCT_OF_INERTIA),
+    ("robot.joints[i].a, d (DH)", DH_LENGTH),
+    ("robot.gravity[i] (spatial arms)", GRAVITY_COMPONENT),
     ("robot.friction.viscous[i]", VISCOUS),
     ("robot.friction.coulomb[i]", COULOMB),
     ("robot.friction.disturbance", DISTURBANCE),
-    ("robot.joint_limits, trajectory amplitude/offset/start/goal/position", ANGLE),
+    ("robot.joint_limits, robot.joints[i].alpha/offset/limits, trajectory amplitude/offset/start/goal/"
+     "position", ANGLE),
     ("trajectory.phase[i]", PHASE),
     ("trajectory.omega[i]", OMEGA),
     ("trajectory.duration (point-to-point)", DURATION),

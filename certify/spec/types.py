@@ -18,6 +18,11 @@ __all__ = [
     "Payload",
     "Friction",
     "PlanarRobot",
+    "DHJoint",
+    "BodyInertia",
+    "Body",
+    "SpatialPayload",
+    "DHRobot",
     "Sinusoid",
     "PointToPoint",
     "TrajectoryBounds",
@@ -136,6 +141,71 @@ class PlanarRobot:
     @property
     def n(self) -> int:
         return len(self.links)
+
+
+@dataclass(frozen=True)
+class DHJoint:
+    """One row of a DH table (SPEC.md section 2, "Spatial arms"): a, d in m, alpha, offset in rad; limits
+    (rad) or None; armature: the reflected rotor inertia about the joint axis, kg m^2 (added to M's
+    diagonal)."""
+
+    a: float
+    d: float
+    alpha: float
+    offset: float
+    limits: tuple[float, float] | None
+    armature: Uncertain
+
+
+@dataclass(frozen=True)
+class BodyInertia:
+    """An inertia tensor about a body's centre of mass, in its frame, kg m^2 (each entry may be uncertain);
+    physically consistent at every point of its box (checked when the spec is read)."""
+
+    xx: Uncertain
+    yy: Uncertain
+    zz: Uncertain
+    xy: Uncertain
+    xz: Uncertain
+    yz: Uncertain
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid link of a spatial arm, in DH frame i: mass (kg), centre of mass (m), inertia about it."""
+
+    mass: Uncertain
+    com: tuple[Uncertain, Uncertain, Uncertain]
+    inertia: BodyInertia
+
+
+@dataclass(frozen=True)
+class SpatialPayload:
+    """A rigid body fixed to the last frame (the flange); ``per_kg``: the inertia is given per kilogram and
+    scales with the mass (a body of fixed shape)."""
+
+    mass: Uncertain
+    com: tuple[Uncertain, Uncertain, Uncertain]
+    inertia: BodyInertia
+    per_kg: bool
+
+
+@dataclass(frozen=True)
+class DHRobot:
+    """A serial arm of revolute joints from a DH table (standard or modified convention); gravity is a
+    3-vector in the base frame, m/s^2."""
+
+    convention: Literal["standard", "modified"]
+    gravity: tuple[float, float, float]
+    joints: tuple[DHJoint, ...]
+    links: tuple[Body, ...]
+    payload: SpatialPayload | None
+    friction: Friction
+    kind: Literal["dh"] = "dh"
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from typing import Any
 
 from tests.hostile.runner import Case, Dir, Fifo, Signal, Symlink
 from tests.hostile.specs import CX_SPEC, DATA, DELETE, VIOLATED, Raw, cx, cx_spec_text, raw_json, spec
+from tests.spec._dh import DH_ROBOT
 
 REFUSE = frozenset({2})
 RAN = frozenset({0, 1})  # an honest answer: certified, or not (never 3)
@@ -242,8 +243,8 @@ refuse_spec("file-kp-asymmetric", "an asymmetric Kp",
             spec("gains", {"controller.Kp": [[50.0, 1.0], [0.0, 50.0]]}), "controller.Kp")
 refuse_spec("file-kp-without-kv", "Kp given without Kv", spec("gains", {"controller.Kv": DELETE}),
             "controller.Kv")
-refuse_spec("file-kind-dh", "robot kind dh (not supported yet)", spec("planar2", {"robot.kind": "dh"}),
-            "robot.kind")
+refuse_spec("file-kind-dh", "a DH arm (read and checked, not certified yet)",
+            spec("planar2", {"robot": DH_ROBOT}), "robot.kind")
 refuse_spec("file-unknown-trajectory", "an unknown trajectory kind",
             spec("planar2", {"trajectory.kind": "spiral"}), "trajectory.kind")
 add("file-directory", "spec", "a directory as the spec", ["spec.yaml"], REFUSE, files={"spec.yaml": Dir()},

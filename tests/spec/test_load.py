@@ -368,11 +368,7 @@ INVALID = [
     ({"robot.gravity": -9.81}, "robot.gravity", "expected a non-negative number"),
     ({"robot.gravity": DELETE}, "robot.gravity", "missing required key 'gravity'"),
     ({"robot.kind": DELETE}, "robot.kind", "missing required key 'kind'"),
-    (
-        {"robot.kind": "dh"},
-        "robot.kind",
-        "robot kind 'dh' is not supported yet: this version reads planar arms",
-    ),
+    ({"robot.kind": "dh"}, "robot.joint_limits", "unknown key 'joint_limits'"),  # read as a DH arm
     ({"robot.kind": "urdf"}, "robot.kind", "robot kind 'urdf' is not supported yet"),
     ({"robot.kind": "scara"}, "robot.kind", "expected one of: planar, dh, urdf"),
     ({"robot.payload": {"mass": -1}}, "robot.payload.mass", "expected a non-negative number"),
@@ -513,7 +509,7 @@ def test_invalid_spec_names_the_path_and_what_was_expected(
         ("name: x\nrobot: {kind: planar, gravity: -1}\n", "robot.gravity"),
         ("name: x\nrobot: {kind: planar, gravity: 1}\n", "robot.links"),
         ("robot: {kind: dh}\n", "name"),
-        ("name: x\nrobot: {kind: dh}\n", "robot.kind"),
+        ("name: x\nrobot: {kind: dh}\n", "robot.convention"),
         (
             "name: x\nrobot: {kind: planar, gravity: 1, links: [{length: 1, mass: 1, com: 0, inertia: 0}]}\n",
             "trajectory",
