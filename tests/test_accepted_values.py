@@ -191,9 +191,12 @@ def short_campaigns(monkeypatch):
 def test_every_key_of_the_ranges_is_drawn():
     """The table of ranges and this test's keys stay in step (a new range needs a key here)."""
     used = {id(r) for r, _, _ in KEYS.values()}
+    # the ranges of DH arms only: they are read and checked (tests/spec/test_dh.py), then refused before
+    # any later stage, so nothing downstream can break on them yet
+    spatial_only = ("PRODUCT_OF_INERTIA", "DH_LENGTH", "GRAVITY_COMPONENT")
     for name in R.__all__:
         obj = getattr(R, name)
-        if isinstance(obj, R.Range) and name not in ("GAIN", "COM"):
+        if isinstance(obj, R.Range) and name not in ("GAIN", "COM", *spatial_only):
             assert id(obj) in used, f"ranges.{name} is not drawn by this test"
 
 
