@@ -101,3 +101,41 @@ def test_split_weights_choose_the_dimension_that_is_halved():
     plain = maximize_bound(f, lo, hi, [0], 1.9, tol=0.001, max_boxes=400, floor=False, batch=8)
     true = max(np.sin(3 * x) for x in np.linspace(0, 2, 20001)) + 1.0
     assert res.bound >= true - 1e-12 and plain.bound >= true - 1e-12
+
+
+def test_c_u_refines_by_the_known_value_without_moving_its_bound():
+    """c_u's tight form skips entries that cannot hold their vertex above the sampled value: the search's
+    bound is the same with and without that rule, on fewer tight evaluations."""
+    from certify.bounds.evaluators import c_u_upper
+    from certify.bounds.rigorous import _starting_boxes
+    from tests.bounds.test_mirror import _arm
+
+    arm = _arm(np.random.default_rng(7), 3)
+    enc = arm.enclosures()
+    tight = enc.tight_forms()
+    calls: list[int] = []
+    original = type(tight).Vm_u_norm_upper
+
+    def counted(self, qlo, qhi, box, vertex, x):
+        calls.append(len(box))
+        return original(self, qlo, qhi, box, vertex, x)
+
+    type(tight).Vm_u_norm_upper = counted
+    try:
+        lo, hi, faces = _starting_boxes(enc, np.tile([-np.pi, np.pi], (3, 1)))["faces_half"]
+        rng = np.random.default_rng(0)  # a value c_u reaches: the best of random states and parameters
+        q, v = rng.uniform(-np.pi, np.pi, (4000, 3)), rng.normal(size=(4000, 3))
+        v /= np.linalg.norm(v, axis=1, keepdims=True)
+        th = rng.uniform(arm.box.lo, arm.box.hi, (4000, arm.box.size))
+        known = float(np.linalg.norm(arm.Vm(q, v, th) - arm.Vm(q, v, arm.theta_k), 2, axis=(-2, -1)).max())
+        bounds, work = [], []
+        for k in (-np.inf, known):
+            calls.clear()
+            ev = c_u_upper(enc, tight, known=k)
+            bounds.append(maximize_bound(ev, lo, hi, faces, known, vertices=ev.vertices, max_boxes=400,
+                                         floor=False, split_weights=ev.split_weights).bound)
+            work.append(sum(calls))
+    finally:
+        type(tight).Vm_u_norm_upper = original
+    assert bounds[0] == bounds[1]
+    assert work[1] < work[0], work

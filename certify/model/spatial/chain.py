@@ -134,6 +134,7 @@ def _world(kin: Kinematics, pi: np.ndarray):
 
 
 def _cross(u: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``u x w`` over the last axis, leading dimensions broadcast."""
     return np.cross(u, w)
 
 
