@@ -6,7 +6,7 @@ kinematics; an independent Pinocchio model), the desired trajectory and controll
     parameters.py   `ParameterBox`, theta's names, groups, box and nominal (doubles and exact decimals)
     factory.py      `manipulator_for(robot)`: the implementation a spec's kind needs
     planar/         the n-link planar arm
-    spatial/        DH chains: kinematics and dynamics in regressor form (not yet behind the seam)
+    spatial/        DH arms: the float face from regressor dynamics (the interval face is to come)
 """
 
 from .controller import control_torque as control_torque

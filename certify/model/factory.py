@@ -8,13 +8,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from . import planar
+from . import planar, spatial
 from .manipulator import Manipulator
 
 __all__ = ["manipulator_for"]
 
 _BUILDERS: dict[str, Callable[[Any], Manipulator]] = {
     "planar": planar.from_spec,
+    "dh": spatial.from_spec,
 }
 
 

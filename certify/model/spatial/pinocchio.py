@@ -27,9 +27,11 @@ def _rz(t: float) -> pin.SE3:
     return pin.SE3(pin.utils.rotate("z", t), np.zeros(3))
 
 
-def pinocchio_chain(table, masses, coms, inertias, armature=None, gravity=(0.0, 0.0, -9.81)) -> pin.Model:
+def pinocchio_chain(table, masses, coms, inertias, armature=None, gravity=(0.0, 0.0, -9.81),
+                    payload=None) -> pin.Model:
     """table : `DHTable`; masses (n,), coms (n, 3) and inertias about the centres of mass (n, 3, 3) in the
-    bodies' DH frames; armature (n,) rotor inertias; gravity (3,) in the base frame."""
+    bodies' DH frames; armature (n,) rotor inertias; gravity (3,) in the base frame; payload: (mass, com,
+    inertia about its com) in the last frame, a body of its own fixed to the last joint."""
     n = table.n
     model = pin.Model()
     parent, after = 0, pin.SE3.Identity()  # after: DH frame i-1 in the parent joint's frame
@@ -43,6 +45,10 @@ def pinocchio_chain(table, masses, coms, inertias, armature=None, gravity=(0.0, 
         inertia = pin.Inertia(float(masses[i]), np.asarray(coms[i], float), np.asarray(inertias[i], float))
         model.appendBodyToJoint(j, inertia, body)
         parent, after = j, body
+    if payload is not None and (payload[0] > 0 or np.any(np.asarray(payload[2]) != 0)):
+        m, c, inertia = payload
+        body_inertia = pin.Inertia(float(m), np.asarray(c, float), np.asarray(inertia, float))
+        model.appendBodyToJoint(parent, body_inertia, after)
     if armature is not None:
         model.armature = np.asarray(armature, float).copy()
     model.gravity.linear[:] = np.asarray(gravity, float)
