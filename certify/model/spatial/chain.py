@@ -23,6 +23,7 @@ Shapes: q (..., n); pi (..., n, 10); armature (..., n); leading dimensions broad
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -134,8 +135,11 @@ def _world(kin: Kinematics, pi: np.ndarray):
 
 
 def _cross(u: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """``u x w`` over the last axis, leading dimensions broadcast."""
-    return np.cross(u, w)
+    """``u x w`` over the last axis, leading dimensions broadcast (componentwise: np.cross copies its
+    operands into a moved layout, several times slower on the batches here)."""
+    u0, u1, u2 = u[..., 0], u[..., 1], u[..., 2]
+    w0, w1, w2 = w[..., 0], w[..., 1], w[..., 2]
+    return np.stack([u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0], -1)
 
 
 def _skew(u: np.ndarray) -> np.ndarray:
@@ -198,25 +202,30 @@ def _jacobian_derivatives(kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
 
 def mass_matrix_derivative(kin: Kinematics, pi: np.ndarray) -> np.ndarray:
     """``dM[..., k, a, b] = dM_ab / dq_k`` (..., n, n, n), by the product rule on `mass_matrix`'s terms
-    (h_w and I_w of body i turn with every joint k <= i; the rotor inertias are constant)."""
+    (h_w and I_w of body i turn with every joint k <= i; the rotor inertias are constant), each term
+    contracted over the bodies at once."""
     m, hw, Iw = _world(kin, pi)
     n = hw.shape[-2]
     Jo, Jw = _jacobians(kin)  # (..., i, 3, j)
     dJo, dJw = _jacobian_derivatives(kin)  # (..., k, i, 3, j)
     mv = _moves(n).T  # (k, i): k <= i
-    zk = kin.z[..., :, None, :]  # (..., k, 1, 3)
-    dh = _cross(zk, hw[..., None, :, :]) * mv[..., None]
+    dh = _cross(kin.z[..., :, None, :], hw[..., None, :, :]) * mv[..., None]  # (..., k, i, 3)
     Sk = _skew(kin.z)[..., :, None, :, :]  # (..., k, 1, 3, 3)
     dI = (Sk @ Iw[..., None, :, :, :] - Iw[..., None, :, :, :] @ Sk) * mv[..., None, None]
-    T = lambda X: np.swapaxes(X, -1, -2)  # noqa: E731
-    Jo_, Jw_ = Jo[..., None, :, :, :], Jw[..., None, :, :, :]
-    H, dH = _skew(hw)[..., None, :, :, :], _skew(dh)
-    lin = T(dJo) @ Jo_
-    A = T(dJw) @ H @ Jo_ + T(Jw_) @ dH @ Jo_ + T(Jw_) @ H @ dJo
-    rot = T(dJw) @ Iw[..., None, :, :, :] @ Jw_
-    dMi = (m[..., None, :, None, None] * (lin + T(lin)) + A + T(A) + rot + T(rot)
-           + T(Jw_) @ dI @ Jw_)
-    return dMi.sum(-3)
+    H = _skew(hw)  # (..., i, 3, 3)
+    HJo = H @ Jo  # (..., i, 3, j)
+    JwH = np.swapaxes(Jw, -1, -2) @ H  # (..., i, j, 3)
+    IJw = Iw @ Jw
+    mJo = m[..., :, None, None] * Jo
+    e = partial(np.einsum, optimize=True)
+    half = (e("...kixa,...ixb->...kab", dJo, mJo)
+            + e("...kixa,...ixb->...kab", dJw, HJo)
+            + e("...iax,...kixb->...kab", JwH, dJo)
+            + e("...kixa,...ixb->...kab", dJw, IJw))
+    dHJo = e("...kixy,...iyb->...kixb", _skew(dh), Jo)
+    middle = e("...ixa,...kixb->...kab", Jw, dHJo)
+    rot = e("...ixa,...kixy,...iyb->...kab", Jw, dI, Jw)
+    return half + np.swapaxes(half, -1, -2) + middle + np.swapaxes(middle, -1, -2) + rot
 
 
 def christoffel(dM: np.ndarray) -> np.ndarray:
