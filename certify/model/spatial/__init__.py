@@ -1,9 +1,12 @@
-"""Serial arms of revolute joints from DH tables (URDF next), behind the seam (`certify.model.manipulator`):
+"""Serial arms of revolute joints from DH tables (and URDF chains, not yet in the spec), behind the seam
+(`certify.model.manipulator`):
 
-    chain.py      a DH table's kinematics and its dynamics in regressor form (M, dM, Christoffel, G, dG)
+    chain.py      a chain's kinematics (from a DH table or placements) and its dynamics in regressor form
+                  (M, dM, Christoffel, G, dG)
     layout.py     theta's layout and its box from a `DHRobot` spec
     dynamics.py   `SpatialArm`: the float face (M, Vm, G, dG, forward dynamics and kinematics)
     pinocchio.py  the same chain in Pinocchio, built from the table and the spec's numbers (the oracle)
+    urdf.py       a URDF's actuated joints as a chain (Pinocchio's parser; other joints locked)
 
 The interval face is still to be written (issue 11): `SpatialArm.enclosures` refuses, and the spec refuses
 ``kind: dh`` before any stage could ask for it.

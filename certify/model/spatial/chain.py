@@ -1,8 +1,8 @@
-"""A serial chain of revolute joints from a Denavit-Hartenberg table, and its rigid-body dynamics in
-regressor form (MATH.md section 1): linear in each body's ten inertial parameters and in the rotor
-inertias.
+"""A serial chain of revolute joints (`Chain`: fixed placements and turns about z; from a Denavit-Hartenberg
+table or a URDF), and its rigid-body dynamics in regressor form (MATH.md section 1): linear in each body's
+ten inertial parameters and in the rotor inertias.
 
-Frames. Body i (1-based) carries frame i. In the *standard* convention frame i is frame i-1 times
+DH frames. Body i (1-based) carries frame i. In the *standard* convention frame i is frame i-1 times
 ``Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`` and joint i turns about z_{i-1} through o_{i-1}; in the
 *modified* (Craig's) convention it is ``Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)`` (the row's
 ``a, alpha`` are those of the link before, as in Craig's table) and joint i turns about z_i through o_i.
@@ -23,14 +23,32 @@ Shapes: q (..., n); pi (..., n, 10); armature (..., n); leading dimensions broad
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import partial
+from functools import cached_property, partial
 
 import numpy as np
 
-__all__ = ["DHTable", "Kinematics", "kinematics", "origin_inertia", "mass_matrix", "mass_matrix_derivative",
-           "gravity_torque", "gravity_derivative", "christoffel"]
+__all__ = ["Chain", "DHTable", "Kinematics", "kinematics", "origin_inertia", "mass_matrix",
+           "mass_matrix_derivative", "gravity_torque", "gravity_derivative", "christoffel"]
 
 CONVENTIONS = ("standard", "modified")
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A serial chain of revolute joints, each about its own frame's z axis. Joint i's frame is joint
+    i-1's (after its rotation; the base's for the first) moved by the fixed placement ``(X_R[i], X_p[i])``,
+    then turned by q_i about its z; body i's frame, where its parameters are written, is joint i's moved by
+    ``(B_R[i], B_p[i])``. A DH table (`DHTable.chain`) and a URDF (`certify.model.spatial.urdf`) are both
+    written this way. Shapes: X_R, B_R (n, 3, 3); X_p, B_p (n, 3)."""
+
+    X_R: np.ndarray
+    X_p: np.ndarray
+    B_R: np.ndarray
+    B_p: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.X_p)
 
 
 @dataclass(frozen=True)
@@ -55,6 +73,27 @@ class DHTable:
     def n(self) -> int:
         return len(self.a)
 
+    @cached_property
+    def chain(self) -> Chain:
+        """The table as placements. Standard: joint i turns frame i-1 about its z, so its placement is body
+        i-1's (the base for i = 1) then ``Rz(offset_i)``, and body i is ``Tz(d_i) Tx(a_i) Rx(alpha_i)`` from
+        it. Modified: the placement is body i-1's then ``Rx(alpha_i) Tx(a_i) Rz(offset_i)``, and body i is
+        ``Tz(d_i)`` from it."""
+        n = self.n
+        X_R, X_p, B_R, B_p = np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 3))
+        prev_R, prev_p = np.eye(3), np.zeros(3)
+        for i in range(n):
+            Rz = _rot_z(np.asarray(self.offset[i]))
+            if self.convention == "standard":
+                X_R[i], X_p[i] = prev_R @ Rz, prev_p
+                B_R[i], B_p[i] = _rot_x(self.alpha[i]), (self.a[i], 0.0, self.d[i])
+            else:
+                X_R[i] = prev_R @ _rot_x(self.alpha[i]) @ Rz
+                X_p[i] = prev_p + prev_R @ np.array([self.a[i], 0.0, 0.0])
+                B_R[i], B_p[i] = np.eye(3), (0.0, 0.0, self.d[i])
+            prev_R, prev_p = B_R[i], B_p[i]
+        return Chain(X_R, X_p, B_R, B_p)
+
 
 @dataclass(frozen=True)
 class Kinematics:
@@ -78,30 +117,22 @@ def _rot_x(t: float) -> np.ndarray:
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
-def kinematics(table: DHTable, q: np.ndarray) -> Kinematics:
-    """The frames and joint axes at configurations q (..., n)."""
+def kinematics(chain: Chain | DHTable, q: np.ndarray) -> Kinematics:
+    """The body frames and joint axes at configurations q (..., n)."""
+    ch = chain.chain if isinstance(chain, DHTable) else chain
     q = np.asarray(q, float)
     batch = q.shape[:-1]
     R = np.broadcast_to(np.eye(3), batch + (3, 3))
     p = np.zeros(batch + (3,))
     Rs, ps, zs, os_ = [], [], [], []
-    for i in range(table.n):
-        Rz = _rot_z(q[..., i] + table.offset[i])
-        if table.convention == "standard":
-            zs.append(R[..., :, 2])
-            os_.append(p)
-            R = R @ Rz
-            p = p + R[..., :, 2] * table.d[i] + R[..., :, 0] * table.a[i]
-            R = R @ _rot_x(table.alpha[i])
-        else:
-            # modified: Rx(alpha_{i-1}) Tx(a_{i-1}), then the joint, then Tz(d_i)
-            p = p + R[..., :, 0] * table.a[i]
-            R = R @ _rot_x(table.alpha[i]) @ Rz
-            zs.append(R[..., :, 2])
-            os_.append(p)
-            p = p + R[..., :, 2] * table.d[i]
-        Rs.append(R)
-        ps.append(p)
+    for i in range(ch.n):
+        p = p + np.einsum("...ab,b->...a", R, ch.X_p[i])
+        R = R @ ch.X_R[i]
+        zs.append(R[..., :, 2])
+        os_.append(p)
+        R = R @ _rot_z(q[..., i])
+        Rs.append(R @ ch.B_R[i])
+        ps.append(p + np.einsum("...ab,b->...a", R, ch.B_p[i]))
     return Kinematics(np.stack(Rs, -3), np.stack(ps, -2), np.stack(zs, -2), np.stack(os_, -2))
 
 
