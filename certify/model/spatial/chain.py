@@ -15,15 +15,18 @@ c c')`` for the inertia I_c about the centre of mass, `origin_inertia`). The kin
 angular velocity, h_w and I_w in the base frame), linear in pi_i; the rotor inertias J add
 ``1/2 J_i qd_i^2``.
 
-Derivatives are exact, from one rule: whatever is rigidly attached downstream of joint k turns about its
-axis, so a vector u changes by ``z_k x u`` and a point p by ``z_k x (p - o_k)`` per unit of q_k.
+M is assembled from composite spatial inertias about the base origin (`_composite`: what each joint
+carries), ``M_ab = S_a' Ic_max(a,b) S_b`` with S the joint axes as unit twists. Derivatives are exact, from
+one rule: whatever is rigidly attached downstream of joint k turns about its axis, so a vector u changes by
+``z_k x u``, a point p by ``z_k x (p - o_k)``, a twist S by ``S_k x S`` and a spatial inertia I by ``(S_k
+x*) I - I (S_k x)`` per unit of q_k.
 Shapes: q (..., n); pi (..., n, 10); armature (..., n); leading dimensions broadcast.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property, partial
+from functools import cached_property
 
 import numpy as np
 
@@ -179,84 +182,69 @@ def _skew(u: np.ndarray) -> np.ndarray:
     return np.stack([np.stack([o, -z, y], -1), np.stack([z, o, -x], -1), np.stack([-y, x, o], -1)], -2)
 
 
-def _moves(n: int) -> np.ndarray:
-    """``moves[i, j] = 1`` when joint j moves body i (j <= i)."""
-    return np.tril(np.ones((n, n)))
+def _mcross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The spatial (motion) cross product ``a x b`` of twists ``(omega, v at the base origin)`` (..., 6)."""
+    wa, va, wb, vb = a[..., :3], a[..., 3:], b[..., :3], b[..., 3:]
+    return np.concatenate([_cross(wa, wb), _cross(wa, vb) + _cross(va, wb)], -1)
 
 
-def _jacobians(kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
-    """Jo (..., i, 3, j) the velocity of body i's origin per unit qd_j, Jw (..., i, 3, j) its angular
-    velocity: ``z_j x (p_i - o_j)`` and ``z_j`` where joint j moves body i, else 0."""
-    n = kin.z.shape[-2]
-    mv = _moves(n)
-    lever = kin.p[..., :, None, :] - kin.o[..., None, :, :]  # (..., i, j, 3)
-    zj = kin.z[..., None, :, :]
-    Jo = _cross(zj, lever) * mv[:, :, None]
-    Jw = np.broadcast_to(zj, Jo.shape) * mv[:, :, None]
-    return np.swapaxes(Jo, -1, -2), np.swapaxes(Jw, -1, -2)
+def _suffix_sum(x: np.ndarray, axis: int) -> np.ndarray:
+    """``out[j] = sum_{i >= j} x[i]`` along ``axis`` (what joint j carries: bodies j..n)."""
+    return np.flip(np.cumsum(np.flip(x, axis), axis), axis)
+
+
+def _composite(kin: Kinematics, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """S (..., n, 6): the joint axes as unit twists ``(z_j, o_j x z_j)`` at the base origin; Ic (..., n, 6,
+    6): the composite spatial inertias about the base origin, ``Ic_j = sum_{i >= j}`` of body i's
+    ``[[I_O, [h]x], [[h]x', m 1]]`` (I_O its inertia about the origin, h = m p_i + h_w its first moment)."""
+    m, hw, Iw = _world(kin, pi)
+    p = kin.p
+    h = m[..., None] * p + hw
+    P, Hw = _skew(p), _skew(hw)
+    IO = Iw - m[..., None, None] * (P @ P) - P @ Hw - Hw @ P  # [a]x' = -[a]x
+    Hh = _skew(h)
+    eye = np.broadcast_to(np.eye(3), IO.shape)
+    body = np.concatenate([np.concatenate([IO, Hh], -1),
+                           np.concatenate([np.swapaxes(Hh, -1, -2), m[..., None, None] * eye], -1)], -2)
+    S = np.concatenate([kin.z, _cross(kin.o, kin.z)], -1)
+    return S, _suffix_sum(body, -3)
+
+
+def _carried(S: np.ndarray, Ic: np.ndarray) -> np.ndarray:
+    """(..., j, b, 6): ``Ic_j S_b``."""
+    return np.einsum("...jxy,...by->...jbx", Ic, S)
 
 
 def mass_matrix(kin: Kinematics, pi: np.ndarray, armature: np.ndarray | float = 0.0) -> np.ndarray:
-    """M (..., n, n) = sum_i m Jo'Jo + Jw'[h]x Jo + Jo'[h]x' Jw + Jw' I Jw, plus diag(armature)."""
-    m, hw, Iw = _world(kin, pi)
-    Jo, Jw = _jacobians(kin)
-    A = np.swapaxes(Jw, -1, -2) @ _skew(hw) @ Jo  # (..., i, n, n)
-    Mi = (m[..., None, None] * (np.swapaxes(Jo, -1, -2) @ Jo) + A + np.swapaxes(A, -1, -2)
-          + np.swapaxes(Jw, -1, -2) @ Iw @ Jw)
-    n = Mi.shape[-1]
-    return Mi.sum(-3) + np.asarray(armature, float)[..., None] * np.eye(n)
-
-
-def _jacobian_derivatives(kin: Kinematics) -> tuple[np.ndarray, np.ndarray]:
-    """dJo, dJw (..., k, i, 3, j): the derivatives of the columns of `_jacobians` by q_k. Column j of body
-    i (j <= i): for k < j the whole column turns with joint k (``z_k x column``); for j <= k <= i only p_i
-    moves, ``z_j x (z_k x (p_i - o_k))`` and z_j is fixed; for k > i nothing moves."""
-    n = kin.z.shape[-2]
-    z, o, p = kin.z, kin.o, kin.p
-    Jo, Jw = _jacobians(kin)  # (..., i, 3, j)
-    cols_o = np.swapaxes(Jo, -1, -2)  # (..., i, j, 3)
-    cols_w = np.swapaxes(Jw, -1, -2)
-    zk = z[..., :, None, None, :]  # (..., k, 1, 1, 3)
-    before = (np.arange(n)[:, None, None] < np.arange(n)[None, None, :]).astype(float)  # (k, 1, j): k < j
-    mv = _moves(n)  # (i, j)
-    k, i, j = np.arange(n)[:, None, None], np.arange(n)[None, :, None], np.arange(n)[None, None, :]
-    inside = ((j <= k) & (k <= i)).astype(float)  # (k, i, j)
-    turn_o = _cross(zk, cols_o[..., None, :, :, :])
-    turn_w = _cross(zk, cols_w[..., None, :, :, :])
-    lever_k = p[..., None, :, :] - o[..., :, None, :]  # (..., k, i, 3): p_i - o_k
-    moved = _cross(z[..., :, None, :], lever_k)  # (..., k, i, 3): z_k x (p_i - o_k)
-    slide = _cross(z[..., None, None, :, :], moved[..., :, :, None, :])  # (..., k, i, j, 3): z_j x that
-    dJo = turn_o * (before * mv[None])[..., None] + slide * inside[..., None]  # mv: j <= i
-    dJw = turn_w * (before * mv[None])[..., None]
-    return np.swapaxes(dJo, -1, -2), np.swapaxes(dJw, -1, -2)
+    """M (..., n, n): ``M_ab = S_a' Ic_max(a,b) S_b`` (joint a and b both move bodies max(a, b)..n), plus
+    diag(armature)."""
+    S, Ic = _composite(kin, pi)
+    n = S.shape[-2]
+    a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    IS = _carried(S, Ic)[..., np.maximum(a, b), b, :]  # (..., a, b, 6): Ic_max(a,b) S_b
+    return np.einsum("...ax,...abx->...ab", S, IS) + np.asarray(armature, float)[..., None] * np.eye(n)
 
 
 def mass_matrix_derivative(kin: Kinematics, pi: np.ndarray) -> np.ndarray:
-    """``dM[..., k, a, b] = dM_ab / dq_k`` (..., n, n, n), by the product rule on `mass_matrix`'s terms
-    (h_w and I_w of body i turn with every joint k <= i; the rotor inertias are constant), each term
-    contracted over the bodies at once."""
-    m, hw, Iw = _world(kin, pi)
-    n = hw.shape[-2]
-    Jo, Jw = _jacobians(kin)  # (..., i, 3, j)
-    dJo, dJw = _jacobian_derivatives(kin)  # (..., k, i, 3, j)
-    mv = _moves(n).T  # (k, i): k <= i
-    dh = _cross(kin.z[..., :, None, :], hw[..., None, :, :]) * mv[..., None]  # (..., k, i, 3)
-    Sk = _skew(kin.z)[..., :, None, :, :]  # (..., k, 1, 3, 3)
-    dI = (Sk @ Iw[..., None, :, :, :] - Iw[..., None, :, :, :] @ Sk) * mv[..., None, None]
-    H = _skew(hw)  # (..., i, 3, 3)
-    HJo = H @ Jo  # (..., i, 3, j)
-    JwH = np.swapaxes(Jw, -1, -2) @ H  # (..., i, j, 3)
-    IJw = Iw @ Jw
-    mJo = m[..., :, None, None] * Jo
-    e = partial(np.einsum, optimize=True)
-    half = (e("...kixa,...ixb->...kab", dJo, mJo)
-            + e("...kixa,...ixb->...kab", dJw, HJo)
-            + e("...iax,...kixb->...kab", JwH, dJo)
-            + e("...kixa,...ixb->...kab", dJw, IJw))
-    dHJo = e("...kixy,...iyb->...kixb", _skew(dh), Jo)
-    middle = e("...ixa,...kixb->...kab", Jw, dHJo)
-    rot = e("...ixa,...kixy,...iyb->...kab", Jw, dI, Jw)
-    return half + np.swapaxes(half, -1, -2) + middle + np.swapaxes(middle, -1, -2) + rot
+    """``dM[..., k, a, b] = dM_ab / dq_k`` (..., n, n, n). Joint k turns the axes downstream of it, ``dS_a /
+    dq_k = S_k x S_a`` for k < a, and the bodies it carries, ``dIc_j / dq_k = (S_k x*) Ic_c - Ic_c (S_k x)``
+    with c = max(j, k) (``x*`` the dual cross product, ``-(S_k x)'``); so with ``X_ka = S_k x S_a``, j =
+    max(a, b) and c = max(j, k): ``dM_kab = [k < a] X_ka' Ic_j S_b + [k < b] S_a' Ic_j X_kb - X_ka' Ic_c S_b -
+    S_a' Ic_c X_kb`` (Ic symmetric). It vanishes when k < a and k < b: joint k moves both rigidly."""
+    S, Ic = _composite(kin, pi)
+    n = S.shape[-2]
+    A = _carried(S, Ic)
+    X = _mcross(S[..., :, None, :], S[..., None, :, :])  # (..., k, a, 6)
+    a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    k3, a3, b3 = np.meshgrid(np.arange(n), np.arange(n), np.arange(n), indexing="ij")
+    c3 = np.maximum(np.maximum(a3, b3), k3)
+    before = (np.arange(n)[:, None] < np.arange(n)[None, :]).astype(float)[..., None]  # [k, a]: k < a
+    Xb = X * before
+    e = np.einsum
+    return (e("...kax,...abx->...kab", Xb, A[..., np.maximum(a, b), b, :])
+            + e("...abx,...kbx->...kab", A[..., np.maximum(a, b), a, :], Xb)
+            - e("...kax,...kabx->...kab", X, A[..., c3, b3, :])
+            - e("...kabx,...kbx->...kab", A[..., c3, a3, :], X))
 
 
 def christoffel(dM: np.ndarray) -> np.ndarray:
@@ -265,29 +253,28 @@ def christoffel(dM: np.ndarray) -> np.ndarray:
                   - np.einsum("...kij->...ijk", dM))
 
 
-def gravity_torque(kin: Kinematics, pi: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """G (..., n): the gradient of ``U = -sum_i g' (m_i p_i + h_w,i)``, ``G_k = -sum_{i >= k} g' (z_k x
-    (m_i (p_i - o_k) + h_w,i))``."""
+def _moments(kin: Kinematics, pi: np.ndarray) -> np.ndarray:
+    """``w_k = sum_{i >= k} (m_i (p_i - o_k) + h_w,i)`` (..., n, 3): the first moment joint k carries, about
+    a point of its axis."""
     m, hw, _ = _world(kin, pi)
-    n = hw.shape[-2]
-    w = m[..., None, :, None] * (kin.p[..., None, :, :] - kin.o[..., :, None, :]) + hw[..., None, :, :]
-    t = _cross(kin.z[..., :, None, :], w)  # (..., k, i, 3)
-    t = t * _moves(n).T[..., None]
-    return -np.einsum("...kia,a->...k", t, np.asarray(g, float))
+    h = m[..., None] * kin.p + hw
+    return _suffix_sum(h, -2) - _suffix_sum(m, -1)[..., None] * kin.o
+
+
+def gravity_torque(kin: Kinematics, pi: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """G (..., n): the gradient of ``U = -sum_i g' (m_i p_i + h_w,i)``; joint k turns what it carries about
+    its axis, so ``G_k = -g' (z_k x w_k)`` (`_moments`)."""
+    return -np.einsum("...ka,a->...k", _cross(kin.z, _moments(kin, pi)), np.asarray(g, float))
 
 
 def gravity_derivative(kin: Kinematics, pi: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """``dG[..., k, j] = dG_k / dq_j`` (..., n, n), symmetric. With ``u_ki = z_k x w_ki`` and ``w_ki = m_i
-    (p_i - o_k) + h_w,i`` (`gravity_torque`'s terms): for j < k the term turns with joint j, ``z_j x u_ki``;
-    for k <= j <= i only p_i and h_w,i move, ``z_k x u_ji``; for j > i nothing moves."""
-    m, hw, _ = _world(kin, pi)
-    n = hw.shape[-2]
-    z, o, p = kin.z, kin.o, kin.p
-    w = m[..., None, :, None] * (p[..., None, :, :] - o[..., :, None, :]) + hw[..., None, :, :]  # (k, i, 3)
-    u = _cross(z[..., :, None, :], w)  # (..., k, i, 3)
-    early = _cross(z[..., None, :, None, :], u[..., :, None, :, :])  # [k, j, i] = z_j x u_ki
-    late = _cross(z[..., :, None, None, :], u[..., None, :, :, :])  # [k, j, i] = z_k x u_ji
-    k, j, i = np.arange(n)[:, None, None], np.arange(n)[None, :, None], np.arange(n)[None, None, :]
-    em = ((j < k) & (k <= i)).astype(float)
-    lm = ((k <= j) & (j <= i)).astype(float)
-    return -np.einsum("...kjia,a->...kj", early * em[..., None] + late * lm[..., None], np.asarray(g, float))
+    """``dG[..., k, j] = dG_k / dq_j`` (..., n, n), symmetric. With ``u_k = z_k x w_k``: for j < k the whole
+    term turns with joint j, ``z_j x u_k``; for j >= k, z_k and o_k stay and w_k changes by what joint j
+    carries, ``z_k x (z_j x w_j) = z_k x u_j``."""
+    z = kin.z
+    n = z.shape[-2]
+    u = _cross(z, _moments(kin, pi))
+    early = _cross(z[..., None, :, :], u[..., :, None, :])  # [k, j] = z_j x u_k
+    late = _cross(z[..., :, None, :], u[..., None, :, :])  # [k, j] = z_k x u_j
+    before = (np.arange(n)[None, :] < np.arange(n)[:, None])[..., None]  # [k, j]: j < k
+    return -np.einsum("...kja,a->...kj", np.where(before, early, late), np.asarray(g, float))
