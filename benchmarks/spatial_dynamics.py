@@ -32,9 +32,8 @@ def bench(n: int, samples: int, batch: int) -> None:
     t = time.perf_counter()
     for s in range(0, samples, batch):
         kin = chain.kinematics(table, q[s:s + batch])
-        chain.mass_matrix(kin, pi, armature)
-        c = chain.christoffel(chain.mass_matrix_derivative(kin, pi))
-        np.einsum("...ijk,...i->...kj", c, v[s:s + batch])
+        _, dM = chain.inertia_terms(kin, pi, armature)
+        np.einsum("...ijk,...i->...kj", chain.christoffel(dM), v[s:s + batch])
         chain.gravity_torque(kin, pi, gravity)
     t_own = time.perf_counter() - t
     model = pinocchio_chain(table, masses, coms, inertias, armature, gravity)

@@ -22,7 +22,7 @@ from fractions import Fraction
 
 import numpy as np
 
-__all__ = ["ParameterBox"]
+__all__ = ["ParameterBox", "box_columns"]
 
 
 @dataclass(frozen=True)
@@ -66,3 +66,19 @@ class ParameterBox:
     def index(self, name: str) -> int:
         """The index of the entry named by its spec key path."""
         return self.names.index(name)
+
+
+def box_columns(entries) -> dict:
+    """The keyword arguments of a layout's ``box`` from ``(name, Uncertain)`` entries in theta's order:
+    names, the ends and nominal as doubles and exactly (a nominal built by hand from a double is that
+    double's value)."""
+    us = [u for _, u in entries]
+    return dict(
+        names=[name for name, _ in entries],
+        lo=np.array([u.lo for u in us]),
+        hi=np.array([u.hi for u in us]),
+        nominal=np.array([u.nominal for u in us]),
+        lo_exact=[u.lo_exact for u in us],
+        hi_exact=[u.hi_exact for u in us],
+        nominal_exact=[u.nominal_exact if u.nominal_exact is not None else Fraction(u.nominal) for u in us],
+    )

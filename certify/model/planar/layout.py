@@ -14,7 +14,7 @@ from fractions import Fraction
 import numpy as np
 
 from ...spec.types import PlanarRobot, Uncertain
-from ..parameters import ParameterBox
+from ..parameters import ParameterBox, box_columns
 
 __all__ = ["PlanarLayout", "parameter_box", "point_box"]
 
@@ -80,11 +80,6 @@ class PlanarLayout:
         )
 
 
-def _exact_nominal(u: Uncertain) -> Fraction:
-    """The nominal's exact decimal; an `Uncertain` built by hand from doubles has the double's value."""
-    return u.nominal_exact if u.nominal_exact is not None else Fraction(u.nominal)
-
-
 def parameter_box(robot: PlanarRobot) -> ParameterBox:
     """Flatten a planar robot's uncertain numbers into theta's box (layout in the module docstring)."""
     n = robot.n
@@ -103,15 +98,7 @@ def parameter_box(robot: PlanarRobot) -> ParameterBox:
     entries.append(("robot.gravity", robot.gravity))
     for i in range(n):
         entries.append((f"robot.friction.viscous[{i}]", robot.friction.viscous[i]))
-    return PlanarLayout(n).box(
-        names=[name for name, _ in entries],
-        lo=np.array([u.lo for _, u in entries]),
-        hi=np.array([u.hi for _, u in entries]),
-        nominal=np.array([u.nominal for _, u in entries]),
-        lo_exact=[u.lo_exact for _, u in entries],
-        hi_exact=[u.hi_exact for _, u in entries],
-        nominal_exact=[_exact_nominal(u) for _, u in entries],
-    )
+    return PlanarLayout(n).box(**box_columns(entries))
 
 
 def point_box(theta: np.ndarray, n: int) -> ParameterBox:

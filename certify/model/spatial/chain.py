@@ -30,8 +30,8 @@ from functools import cached_property
 
 import numpy as np
 
-__all__ = ["Chain", "DHTable", "Kinematics", "kinematics", "origin_inertia", "mass_matrix",
-           "mass_matrix_derivative", "gravity_torque", "gravity_derivative", "christoffel"]
+__all__ = ["Chain", "DHTable", "Kinematics", "kinematics", "origin_inertia", "symmetric", "mass_matrix",
+           "mass_matrix_derivative", "inertia_terms", "gravity_torque", "gravity_derivative", "christoffel"]
 
 CONVENTIONS = ("standard", "modified")
 
@@ -150,13 +150,17 @@ def origin_inertia(mass: np.ndarray, com: np.ndarray, inertia_com: np.ndarray) -
     return np.concatenate([m[..., None], h, Io[..., [0, 0, 0, 1, 1, 2], [0, 1, 2, 1, 2, 2]]], -1)
 
 
+def symmetric(xx, yy, zz, xy, xz, yz) -> np.ndarray:
+    """The symmetric 3x3 matrices (..., 3, 3) with these entries (each (...))."""
+    rows = (np.stack([xx, xy, xz], -1), np.stack([xy, yy, yz], -1), np.stack([xz, yz, zz], -1))
+    return np.stack(rows, -2)
+
+
 def _unpack(pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """m (..., n), h (..., n, 3), I (..., n, 3, 3) from pi (..., n, 10)."""
     pi = np.asarray(pi, float)
     xx, xy, xz, yy, yz, zz = (pi[..., 4 + k] for k in range(6))
-    rows = (np.stack([xx, xy, xz], -1), np.stack([xy, yy, yz], -1), np.stack([xz, yz, zz], -1))
-    inertia = np.stack(rows, -2)
-    return pi[..., 0], pi[..., 1:4], inertia
+    return pi[..., 0], pi[..., 1:4], symmetric(xx, yy, zz, xy, xz, yz)
 
 
 def _world(kin: Kinematics, pi: np.ndarray):
@@ -215,25 +219,15 @@ def _carried(S: np.ndarray, Ic: np.ndarray) -> np.ndarray:
     return np.einsum("...jxy,...by->...jbx", Ic, S)
 
 
-def mass_matrix(kin: Kinematics, pi: np.ndarray, armature: np.ndarray | float = 0.0) -> np.ndarray:
-    """M (..., n, n): ``M_ab = S_a' Ic_max(a,b) S_b`` (joint a and b both move bodies max(a, b)..n), plus
-    diag(armature)."""
-    S, Ic = _composite(kin, pi)
+def _mass(S: np.ndarray, A: np.ndarray, armature) -> np.ndarray:
     n = S.shape[-2]
     a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-    IS = _carried(S, Ic)[..., np.maximum(a, b), b, :]  # (..., a, b, 6): Ic_max(a,b) S_b
+    IS = A[..., np.maximum(a, b), b, :]  # (..., a, b, 6): Ic_max(a,b) S_b
     return np.einsum("...ax,...abx->...ab", S, IS) + np.asarray(armature, float)[..., None] * np.eye(n)
 
 
-def mass_matrix_derivative(kin: Kinematics, pi: np.ndarray) -> np.ndarray:
-    """``dM[..., k, a, b] = dM_ab / dq_k`` (..., n, n, n). Joint k turns the axes downstream of it, ``dS_a /
-    dq_k = S_k x S_a`` for k < a, and the bodies it carries, ``dIc_j / dq_k = (S_k x*) Ic_c - Ic_c (S_k x)``
-    with c = max(j, k) (``x*`` the dual cross product, ``-(S_k x)'``); so with ``X_ka = S_k x S_a``, j =
-    max(a, b) and c = max(j, k): ``dM_kab = [k < a] X_ka' Ic_j S_b + [k < b] S_a' Ic_j X_kb - X_ka' Ic_c S_b -
-    S_a' Ic_c X_kb`` (Ic symmetric). It vanishes when k < a and k < b: joint k moves both rigidly."""
-    S, Ic = _composite(kin, pi)
+def _mass_derivative(S: np.ndarray, A: np.ndarray) -> np.ndarray:
     n = S.shape[-2]
-    A = _carried(S, Ic)
     X = _mcross(S[..., :, None, :], S[..., None, :, :])  # (..., k, a, 6)
     a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
     k3, a3, b3 = np.meshgrid(np.arange(n), np.arange(n), np.arange(n), indexing="ij")
@@ -245,6 +239,30 @@ def mass_matrix_derivative(kin: Kinematics, pi: np.ndarray) -> np.ndarray:
             + e("...abx,...kbx->...kab", A[..., np.maximum(a, b), a, :], Xb)
             - e("...kax,...kabx->...kab", X, A[..., c3, b3, :])
             - e("...kabx,...kbx->...kab", A[..., c3, a3, :], X))
+
+
+def mass_matrix(kin: Kinematics, pi: np.ndarray, armature: np.ndarray | float = 0.0) -> np.ndarray:
+    """M (..., n, n): ``M_ab = S_a' Ic_max(a,b) S_b`` (joint a and b both move bodies max(a, b)..n), plus
+    diag(armature)."""
+    S, Ic = _composite(kin, pi)
+    return _mass(S, _carried(S, Ic), armature)
+
+
+def mass_matrix_derivative(kin: Kinematics, pi: np.ndarray) -> np.ndarray:
+    """``dM[..., k, a, b] = dM_ab / dq_k`` (..., n, n, n). Joint k turns the axes downstream of it, ``dS_a /
+    dq_k = S_k x S_a`` for k < a, and the bodies it carries, ``dIc_j / dq_k = (S_k x*) Ic_c - Ic_c (S_k x)``
+    with c = max(j, k) (``x*`` the dual cross product, ``-(S_k x)'``); so with ``X_ka = S_k x S_a``, j =
+    max(a, b) and c = max(j, k): ``dM_kab = [k < a] X_ka' Ic_j S_b + [k < b] S_a' Ic_j X_kb - X_ka' Ic_c S_b -
+    S_a' Ic_c X_kb`` (Ic symmetric). It vanishes when k < a and k < b: joint k moves both rigidly."""
+    S, Ic = _composite(kin, pi)
+    return _mass_derivative(S, _carried(S, Ic))
+
+
+def inertia_terms(kin: Kinematics, pi: np.ndarray, armature: np.ndarray | float = 0.0):
+    """``(M, dM)`` of `mass_matrix` and `mass_matrix_derivative` from one set of composite inertias."""
+    S, Ic = _composite(kin, pi)
+    A = _carried(S, Ic)
+    return _mass(S, A, armature), _mass_derivative(S, A)
 
 
 def christoffel(dM: np.ndarray) -> np.ndarray:

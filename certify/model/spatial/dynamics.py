@@ -24,10 +24,8 @@ __all__ = ["SpatialArm"]
 
 
 def _inertia_matrix(e: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) from (..., 6) entries xx, yy, zz, xy, xz, yz."""
-    xx, yy, zz, xy, xz, yz = (e[..., k] for k in range(6))
-    rows = (np.stack([xx, xy, xz], -1), np.stack([xy, yy, yz], -1), np.stack([xz, yz, zz], -1))
-    return np.stack(rows, -2)
+    """(..., 3, 3) from (..., 6) entries in the spec's order xx, yy, zz, xy, xz, yz."""
+    return chain.symmetric(*(e[..., k] for k in range(6)))
 
 
 @dataclass(frozen=True)
@@ -95,13 +93,18 @@ class SpatialArm:
         L = self.layout
         b = th[..., L.bodies]  # (..., n, 10)
         pi = chain.origin_inertia(b[..., 0], b[..., 1:4], _inertia_matrix(b[..., 4:]))
-        p = th[..., L.payload]
+        last = chain.origin_inertia(*self._payload(th))
+        pi = np.concatenate([pi[..., :-1, :], (pi[..., -1, :] + last)[..., None, :]], axis=-2)
+        return pi, th[..., L.armature], th[..., L.gravity]
+
+    def _payload(self, th: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The payload's mass (...), centre of mass (..., 3) and inertia about it (..., 3, 3), in the last
+        frame (the per-kilogram inertia scaled by the mass)."""
+        p = th[..., self.layout.payload]
         inertia = _inertia_matrix(p[..., 4:])
         if self.payload_per_kg:
             inertia = inertia * p[..., 0, None, None]
-        last = chain.origin_inertia(p[..., 0], p[..., 1:4], inertia)
-        pi = np.concatenate([pi[..., :-1, :], (pi[..., -1, :] + last)[..., None, :]], axis=-2)
-        return pi, th[..., L.armature], th[..., L.gravity]
+        return p[..., 0], p[..., 1:4], inertia
 
     # --- dynamics ----------------------------------------------------------------------------------------
     def M(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
@@ -130,9 +133,9 @@ class SpatialArm:
         """``(M, Vm(q, v), G)`` from one evaluation of the kinematics."""
         pi, J, g = self.regressor_parameters(theta)
         kin = chain.kinematics(self.table, q)
-        c = chain.christoffel(chain.mass_matrix_derivative(kin, pi))
-        Vm = np.einsum("...ijk,...i->...kj", c, np.asarray(v, float))
-        return chain.mass_matrix(kin, pi, J), Vm, chain.gravity_torque(kin, pi, g)
+        M, dM = chain.inertia_terms(kin, pi, J)
+        Vm = np.einsum("...ijk,...i->...kj", chain.christoffel(dM), np.asarray(v, float))
+        return M, Vm, chain.gravity_torque(kin, pi, g)
 
     def viscous(self, theta: np.ndarray) -> np.ndarray:
         return np.asarray(theta, float)[..., self.layout.viscous]
@@ -159,10 +162,8 @@ class SpatialArm:
         th = np.asarray(theta, float)
         L = self.layout
         b = th[L.bodies]
-        p = th[L.payload]
-        inertia = _inertia_matrix(p[4:]) * (p[0] if self.payload_per_kg else 1.0)
         return pinocchio_chain(self.table, b[:, 0], b[:, 1:4], _inertia_matrix(b[:, 4:]), th[L.armature],
-                               th[L.gravity], payload=(p[0], p[1:4], inertia))
+                               th[L.gravity], payload=self._payload(th))
 
     def enclosures(self):
         """The interval face of spatial arms is not written yet (issue 11): a DH spec is refused before

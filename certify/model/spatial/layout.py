@@ -15,12 +15,11 @@ I`` about the frame's origin, `certify.model.spatial.chain.origin_inertia`) are 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from fractions import Fraction
 
 import numpy as np
 
 from ...spec.types import BodyInertia, DHRobot, Uncertain, exact
-from ..parameters import ParameterBox
+from ..parameters import ParameterBox, box_columns
 
 __all__ = ["SpatialLayout", "parameter_box", "INERTIA_KEYS"]
 
@@ -38,13 +37,9 @@ class SpatialLayout:
     def size(self) -> int:
         return 12 * self.n + 13
 
-    def body(self, i: int) -> np.ndarray:
-        """Body i's ten entries: mass, com (3), inertia about the com (xx, yy, zz, xy, xz, yz)."""
-        return np.arange(BODY * i, BODY * (i + 1))
-
     @property
     def bodies(self) -> np.ndarray:
-        """(n, 10) the bodies' entries."""
+        """(n, 10) the bodies' entries: mass, com (3), inertia about the com (xx, yy, zz, xy, xz, yz)."""
         return np.arange(BODY * self.n).reshape(self.n, BODY)
 
     @property
@@ -65,7 +60,8 @@ class SpatialLayout:
 
     def box(self, names, lo, hi, nominal, lo_exact, hi_exact, nominal_exact) -> ParameterBox:
         """A `ParameterBox` over this layout, its groups filled in (a body's group holds its rotor)."""
-        bodies = tuple(tuple(int(j) for j in self.body(i)) + (int(self.armature[i]),) for i in range(self.n))
+        bodies = tuple(tuple(int(j) for j in (*row, rotor)) for row, rotor in zip(self.bodies, self.armature,
+                                                                                  strict=True))
         return ParameterBox(
             names=tuple(names), lo=np.asarray(lo, float), hi=np.asarray(hi, float),
             nominal=np.asarray(nominal, float), lo_exact=tuple(lo_exact), hi_exact=tuple(hi_exact),
@@ -73,10 +69,6 @@ class SpatialLayout:
             payload=tuple(int(j) for j in self.payload), gravity=tuple(int(j) for j in self.gravity),
             viscous=tuple(int(j) for j in self.viscous),
         )
-
-
-def _exact_nominal(u: Uncertain) -> Fraction:
-    return u.nominal_exact if u.nominal_exact is not None else Fraction(u.nominal)
 
 
 def _inertia_entries(path: str, inertia: BodyInertia) -> list[tuple[str, Uncertain]]:
@@ -101,13 +93,4 @@ def parameter_box(robot: DHRobot) -> ParameterBox:
     entries += [(f"robot.payload.{key}.{k}", getattr(pay.inertia, k) if pay else zero) for k in INERTIA_KEYS]
     entries += [(f"robot.gravity[{k}]", Uncertain.exact(exact(g))) for k, g in enumerate(robot.gravity)]
     entries += [(f"robot.friction.viscous[{i}]", robot.friction.viscous[i]) for i in range(n)]
-    return SpatialLayout(n).box(
-        names=[name for name, _ in entries],
-        lo=np.array([u.lo for _, u in entries]),
-        hi=np.array([u.hi for _, u in entries]),
-        nominal=np.array([u.nominal for _, u in entries]),
-        lo_exact=[u.lo_exact for _, u in entries],
-        hi_exact=[u.hi_exact for _, u in entries],
-        nominal_exact=[_exact_nominal(u) for _, u in entries],
-    )
-
+    return SpatialLayout(n).box(**box_columns(entries))
