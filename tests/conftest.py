@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import fcntl
 import functools
+import os
+import pickle
+import shutil
 import signal
+import tempfile
+import uuid
 from pathlib import Path
 
 import pytest
@@ -18,15 +24,51 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = sorted((ROOT / "problems").glob("*.yaml"))
 
 
+def pytest_configure(config):
+    """Under pytest-xdist, fix the run's id here so that this process (the controller) knows the folder in
+    which the workers share their fast runs (`fast_outcome`), and removes it at the end."""
+    if not hasattr(config, "workerinput") and getattr(config.option, "testrunuid", "") is None:
+        config.option.testrunuid = uuid.uuid4().hex
+
+
+def pytest_unconfigure(config):
+    uid = getattr(config.option, "testrunuid", None)
+    if not hasattr(config, "workerinput") and uid:
+        shutil.rmtree(_shared_dir(uid), ignore_errors=True)
+
+
+def _shared_dir(uid: str) -> Path:
+    return Path(tempfile.gettempdir()) / f"certify-tests-{uid}"
+
+
 @functools.cache
 def fast_outcome(name: str):
     """`certify.pipeline.run(..., fast=True)` on problems/NAME.yaml, computed once per session.
 
-    The suite's one cache of the fast pipeline: tests/bounds's ``outcome`` fixture reads it too."""
+    The suite's one cache of the fast pipeline: tests/bounds's ``outcome`` fixture reads it too. Under
+    pytest-xdist the workers share it through a folder of the run (one computes, under a lock, the others
+    read its pickle), so each problem runs once per suite rather than once per worker."""
     from certify.pipeline import run
     from certify.spec import load_spec
 
-    return run(load_spec(ROOT / "problems" / f"{name}.yaml"), fast=True)
+    def compute():
+        return run(load_spec(ROOT / "problems" / f"{name}.yaml"), fast=True)
+
+    uid = os.environ.get("PYTEST_XDIST_TESTRUNUID")
+    if not uid:
+        return compute()
+    folder = _shared_dir(uid)
+    folder.mkdir(exist_ok=True)
+    with open(folder / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        done = folder / f"{name}.pickle"
+        if done.exists():
+            return pickle.loads(done.read_bytes())
+        outcome = compute()
+        tmp = done.with_suffix(".tmp")
+        tmp.write_bytes(pickle.dumps(outcome))
+        tmp.replace(done)
+        return outcome
 
 
 @pytest.fixture(params=[p.stem for p in PROBLEMS])

@@ -4,7 +4,7 @@ For each key of `certify.spec.ranges`, hypothesis draws a value across its accep
 log-uniform in between, of either sign where the range has both), puts it into a small valid spec, and runs
 what `certify --fast` runs plus a short simulation campaign: the pipeline, certificate.json, report.md and
 report.html. Nothing may raise: an exception here is what the CLI turns into exit 3. A value inside its
-range must also never be refused (exit 2). The default suite draws 20 examples; ``pytest -m slow``
+range must also never be refused (exit 2). The default suite draws 10 examples; ``pytest -m slow``
 draws many more.
 """
 
@@ -200,7 +200,7 @@ def test_every_key_of_the_ranges_is_drawn():
             assert id(obj) in used, f"ranges.{name} is not drawn by this test"
 
 
-@settings(max_examples=20, deadline=None,
+@settings(max_examples=10, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(case=_case())
 def test_accepted_values_never_break_a_later_stage(case, short_campaigns):

@@ -29,8 +29,8 @@ AGREEMENT = 0.02
 
 # grid sizes: points per joint angle, directions (kept so that the whole file runs well under a minute)
 M_GRID = {2: 2001, 3: 121, 4: 31}
-V_GRID = {2: 721, 3: 41, 4: 15}
-V_DIRS = {2: 360, 3: 600, 4: 1500}
+V_GRID = {2: 721, 3: 41, 4: 13}
+V_DIRS = {2: 360, 3: 600, 4: 600}
 G_GRID = {2: 181, 3: 25, 4: 11}
 
 

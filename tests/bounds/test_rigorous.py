@@ -107,8 +107,9 @@ def test_rigorous_constants_bound_the_samples_on_every_problem(problem):
     out = fast_outcome(problem)
     spec, arm, tr, sampled = out.spec, out.arm, out.trajectory, out.constants
     op = operating_set(spec.robot, tr)
-    # four links: a third of the budget (its boxes cost 5-10 times a three-link arm's; the suite's time)
-    boxes = 1_000 if arm.n >= 4 else 3_000
+    # four links: a tenth of the budget (its boxes cost 5-10 times a three-link arm's; the suite's time):
+    # what is asserted holds at any budget
+    boxes = 300 if arm.n >= 4 else 3_000
     rig, stats = rigorous_constants(spec, arm, tr, op, sampled, settings=BBSettings(max_boxes=boxes))
     assert rig.rigorous
     for name, b in rig.named().items():

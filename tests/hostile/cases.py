@@ -340,9 +340,9 @@ edge_spec("edge-limits-min", "kp_max = kv_max = 1e-6 (synthesis has almost nothi
 edge_spec("edge-torque-min", "given gains checked against torque limits of 1e-6 N m",
           spec("gains", {"controller.limits.torque": Raw("[1e-6, 0.000001]")}), NOT_CERTIFIED, check=True)
 edge_spec("edge-torque-max", "given gains checked against torque limits of 1e8 N m",
-          spec("gains", {"controller.limits.torque": Raw("[1e8, 1e8]")}), check=True)
+          spec("gains", {"controller.limits.torque": Raw("[1e8, 1e8]")}), check=True, slow=True)
 edge_spec("edge-torque-one-link", "synthesis under a torque limit on a one-link arm",
-          spec("one-synth", {"controller.limits.torque": [50.0]}))
+          spec("one-synth", {"controller.limits.torque": [50.0]}), slow=True)
 edge_spec("edge-no-uncertainty",
           "a two-link arm whose every parameter is known exactly (an empty uncertainty box)",
           spec("gains", {"robot.links[1].mass": 2.0, "robot.links[1].inertia": 0.25}), check=True)
@@ -370,7 +370,7 @@ edge_spec("edge-text-number-maxima", "a 64-character name, a 4096-character desc
 # full runs (a small budget, a tiny campaign): the proof itself must stay honest at the edges
 edge_spec("edge-full-coulomb-max", "a full run with coulomb 1e7 and given gains: never certified",
           spec("one-gains", {"robot.friction": Raw("{coulomb: [1e7]}")}), NOT_CERTIFIED, check=True,
-          extra=("--budget", "200", "--quiet"))
+          extra=("--budget", "200", "--quiet"), slow=True)
 edge_spec("edge-full-simulation-min",
           "a full run with a 1e-3 s, single-run campaign and --budget 300 (boxes)",
           spec("one-gains", {"simulation": Raw("{duration: 0.001, runs: 1}")}), check=True,
@@ -570,6 +570,7 @@ add("replay-directory", "replay", "replay of a directory", ["replay", "cx.json"]
 
 # =========================================================================================================
 # 10. Signals: one 'certify: interrupted', exit 3, the old output set untouched, no worker left behind
+# (the default suite sends one signal at each stage and a SIGKILL; the rest are `slow`)
 
 _BB = r"^\[certify\] rigorous: "
 _SIM = r"^\[certify\] simulation: "
@@ -581,21 +582,22 @@ _SIG = {"out": "out", "bound": 240.0}
 add("signal-sigterm-bb", "signal", "SIGTERM to certify during the branch and bound of planar3",
     ["spec.yaml", "--out", "out"], INTERRUPTED, files=_P3, signal=Signal(_BB, signal.SIGTERM), **_SIG)
 add("signal-sigint-bb", "signal", "SIGINT to the process group (Ctrl-C) during a long branch and bound",
-    _LONG_BB, INTERRUPTED, files=_P3_LONG, signal=Signal(_BB, signal.SIGINT, "group"), **_SIG)
+    _LONG_BB, INTERRUPTED, files=_P3_LONG, signal=Signal(_BB, signal.SIGINT, "group"), **_SIG, slow=True)
 add("signal-sigterm-group-bb", "signal",
     "SIGTERM to the whole group (a container stop) during a branch and bound (its workers die too)",
-    _LONG_BB, INTERRUPTED, files=_P3_LONG, signal=Signal(_BB, signal.SIGTERM, "group"), **_SIG)
+    _LONG_BB, INTERRUPTED, files=_P3_LONG, signal=Signal(_BB, signal.SIGTERM, "group"), **_SIG, slow=True)
 add("signal-sigterm-sim", "signal", "SIGTERM to certify during the simulation campaign",
-    ["spec.yaml", "--out", "out"], INTERRUPTED, files=_ONE, signal=Signal(_SIM, signal.SIGTERM), **_SIG)
+    ["spec.yaml", "--out", "out"], INTERRUPTED, files=_ONE, signal=Signal(_SIM, signal.SIGTERM), **_SIG,
+    slow=True)
 add("signal-sigint-sim", "signal", "SIGINT to the process group during the simulation campaign",
     ["spec.yaml", "--out", "out"], INTERRUPTED, files=_ONE, signal=Signal(_SIM, signal.SIGINT, "group"),
     **_SIG)
 add("signal-sigterm-group-sim", "signal", "SIGTERM to the whole group (a container stop) during the campaign",
     ["spec.yaml", "--out", "out"], INTERRUPTED, files=_ONE, signal=Signal(_SIM, signal.SIGTERM, "group"),
-    **_SIG)
+    **_SIG, slow=True)
 add("signal-sigkill-bb", "signal",
     "SIGKILL of the parent during a long branch and bound: workers gone within 5 s",
-    _LONG_BB, KILLED, files=_P3_LONG, signal=Signal(_BB, signal.SIGKILL), **_SIG)
+    _LONG_BB, KILLED, files=_P3_LONG, signal=Signal(_BB, signal.SIGKILL), **_SIG, slow=True)
 add("signal-sigkill-sim", "signal", "SIGKILL of the parent during the campaign: workers gone within 5 s",
     ["spec.yaml", "--out", "out"], KILLED, files=_ONE, signal=Signal(_SIM, signal.SIGKILL), **_SIG)
 

@@ -117,6 +117,7 @@ class Case:
     signal: Signal | None = None
     regular: tuple[str, ...] = ()  # after an accepted run, these paths are regular files (not symlinks)
     fresh: bool = False  # run in a fresh process (its start-up and imports are part of what is tested)
+    slow: bool = False  # only under `pytest -m slow` (a heavier twin of a case the default suite runs)
 
     @property
     def refusal(self) -> bool:

@@ -2,7 +2,9 @@
 
 The cases run as subprocesses (`python -m certify ...`, each in its own folder and session) in a small pool
 (CERTIFY_CORPUS_JOBS, default min(2, cores)) started when the first case is reached, longest first; each
-test then waits for its own case and judges it. Only the selected cases run (`-k` works as usual). Under
+test then waits for its own case and judges it. Only the selected cases run (`-k` works as usual); the
+cases marked ``slow`` (heavier twins of cases the default suite runs: more signals at the same stages, more
+full runs at range ends) run under ``pytest -m slow``. Under
 pytest-xdist (the default suite) every case runs in one worker (``--dist loadfile``, pyproject.toml).
 """
 
@@ -39,7 +41,8 @@ def corpus(request, tmp_path_factory):
         shutil.rmtree(base, ignore_errors=True)
 
 
-@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=[pytest.mark.slow] if c.slow else [])
+                                  for c in CASES])
 def test_case(case, corpus):
     result = corpus[case.id].result()
     try:
