@@ -25,12 +25,15 @@ number into the whole real line.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 from dataclasses import dataclass
 
 import ival
 import numpy as np
 
-__all__ = ["AffineForm", "constant", "from_interval", "einsum", "stack", "concatenate", "joint_cos_sin"]
+__all__ = ["AffineForm", "SecondOrder", "second_order", "constant", "from_interval", "einsum", "stack",
+           "concatenate", "joint_cos_sin"]
 
 _U = 2.0**-53
 _GROW = 1.0 + 2.0**-40
@@ -43,6 +46,77 @@ def _up(e: np.ndarray) -> np.ndarray:
 
 def _key(key) -> tuple:
     return key if isinstance(key, tuple) else (key,)
+
+
+@dataclass(frozen=True)
+class SecondOrder:
+    """The symbols of second-order forms: ``linear`` noise symbols eps_0..eps_(linear-1), of which
+    ``joints`` (the last ones) also have their products as symbols of their own, one slot each after the
+    linear ones: ``nu_i = 2 eps_i^2 - 1`` for a joint symbol with itself and ``eta_ij = eps_i eps_j`` (i < j)
+    for two of them, each again in [-1, 1]. A product of two forms then keeps its quadratic part in the
+    joints exactly (terms that cancel across a sum of products cancel), and only what is third order or
+    involves another symbol twice goes into the remainder: on a box of half-width r, the remainder is O(r^3)
+    where a first-order form's is O(r^2) (measured on the PUMA 560's Christoffel symbols at r = 0.05: the
+    second-order part is 2-3 % of the norm, the first-order forms' remainder 55-110 %)."""
+
+    linear: int
+    joints: int
+
+    @property
+    def first_joint(self) -> int:
+        return self.linear - self.joints
+
+    @property
+    def size(self) -> int:
+        """How many coefficients a form carries: the linear symbols and the joints' pairs."""
+        return self.linear + self.joints * (self.joints + 1) // 2
+
+    def slot(self, i: int, j: int) -> int:
+        """The slot of eps_i eps_j (i <= j, both joint symbols, counted among all linear symbols)."""
+        a, b = i - self.first_joint, j - self.first_joint
+        J = self.joints
+        return self.linear + a * J - a * (a - 1) // 2 + (b - a)
+
+    def split(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The coefficients of the other (mass) symbols, of the joint symbols, of the pairs."""
+        f = self.first_joint
+        return X[:f], X[f:self.linear], X[self.linear:]
+
+
+_ORDER: contextvars.ContextVar[SecondOrder | None] = contextvars.ContextVar("second_order", default=None)
+
+
+@contextlib.contextmanager
+def second_order(algebra: SecondOrder | None):
+    """Within this block, products of forms with ``algebra.size`` coefficients follow `SecondOrder`'s
+    rule (with None: the first-order rule, as outside)."""
+    token = _ORDER.set(algebra)
+    try:
+        yield
+    finally:
+        _ORDER.reset(token)
+
+
+def _algebra(*Xs) -> SecondOrder | None:
+    """The active second-order algebra if every coefficient array given (not None) has its size."""
+    alg = _ORDER.get()
+    if alg is None:
+        return None
+    sizes = {np.shape(X)[0] for X in Xs if X is not None}
+    if not sizes:
+        return None
+    if sizes != {alg.size}:
+        raise ValueError(f"forms with {sorted(sizes)} coefficients under a second-order algebra of "
+                         f"{alg.size}")
+    return alg
+
+
+def _pairs(alg: SecondOrder) -> tuple[list[tuple[int, int, int]], list[tuple[int, int]]]:
+    """(i, j, slot) of every joint pair i < j (local joint indices), and (i, slot) of every joint i."""
+    f = alg.first_joint
+    off = [(a, b, alg.slot(f + a, f + b)) for a in range(alg.joints) for b in range(a + 1, alg.joints)]
+    diag = [(a, alg.slot(f + a, f + a)) for a in range(alg.joints)]
+    return off, diag
 
 
 @dataclass(frozen=True)
@@ -125,6 +199,9 @@ class AffineForm:
         return me._mul(o)
 
     def _mul(self, o: AffineForm) -> AffineForm:
+        alg = _algebra(self.X, o.X)
+        if alg is not None and self.X is not None and o.X is not None:
+            return _mul2(self, o, alg)
         ac, bc = np.abs(self.c), np.abs(o.c)
         sa, sb = self.spread, o.spread
         c = self.c * o.c
@@ -147,6 +224,34 @@ class AffineForm:
         hi = np.nextafter(np.nextafter(c + rad, np.inf), np.inf)
         bad = ~(np.isfinite(c) & np.isfinite(rad))
         return ival.Interval(np.where(bad, -np.inf, lo), np.where(bad, np.inf, hi))
+
+
+def _mul2(a: AffineForm, b: AffineForm, alg: SecondOrder) -> AffineForm:
+    """The second-order product (`SecondOrder`): with x = c_x + sum X_s sigma_s + E_x, the products of two
+    joint symbols' terms go to their pair's slot (eps_i^2 = (1 + nu_i) / 2: half to the centre), and into
+    the remainder: pairs that involve a mass symbol, every product with a pair's term (third order and up),
+    the remainders' products, and every rounding."""
+    ac, bc = np.abs(a.c), np.abs(b.c)
+    am, aj, aq = alg.split(a.X)
+    bm, bj, bq = alg.split(b.X)
+    s_am, s_aj, s_aq = (np.sum(np.abs(x), axis=0) for x in (am, aj, aq))
+    s_bm, s_bj, s_bq = (np.sum(np.abs(x), axis=0) for x in (bm, bj, bq))
+    sa, sb = s_am + s_aj + s_aq, s_bm + s_bj + s_bq
+    X = a.c * b.X + b.c * a.X
+    c = a.c * b.c
+    off, diag = _pairs(alg)
+    for i, j, slot in off:
+        X[slot] = X[slot] + (aj[i] * bj[j] + aj[j] * bj[i])
+    half = [(aj[i] * bj[i]) * 0.5 for i, _ in diag]
+    for (_, slot), h in zip(diag, half, strict=True):
+        X[slot] = X[slot] + h
+    c = c + sum(half)
+    nonlinear = (s_am * (s_bm + s_bj) + s_aj * s_bm  # pairs with a mass symbol
+                 + s_aq * sb + (s_am + s_aj) * s_bq  # a pair's term times anything
+                 + (ac + sa) * b.e + (bc + sb) * a.e + a.e * b.e)
+    # each coefficient a few roundings (products, up to J + 2 additions per slot), the centre likewise
+    rounding = (4 + alg.joints) * _U * (ac * bc + ac * sb + sa * bc + 2 * s_aj * s_bj)
+    return AffineForm(c, X, _up(nonlinear + rounding))
 
 
 def _add_x(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
@@ -217,6 +322,9 @@ def einsum(spec: str, a, b) -> AffineForm:
     K = _terms(spec, [A.shape, B.shape])
     if (K + 2) * _U >= 2.0**-44:
         raise ValueError(f"einsum {spec!r} sums {K} terms: too many for its rounding bound")
+    alg = _algebra(A.X, B.X)
+    if alg is not None and A.X is not None and B.X is not None:
+        return _einsum2(spec, A, B, K, alg)
     E = np.einsum
     ac, bc = np.abs(A.c), np.abs(B.c)
     sa, sb = A.spread, B.spread
@@ -241,6 +349,40 @@ def einsum(spec: str, a, b) -> AffineForm:
     for t in terms:
         e = e + t
     return AffineForm(c, X, _up(e + (K + 2) * _TINY))
+
+
+def _einsum2(spec: str, A: AffineForm, B: AffineForm, K: int, alg: SecondOrder) -> AffineForm:
+    """`einsum` of two second-order forms: `_mul2`'s rule with every product summed as the spec sums
+    it (each remainder term an einsum of the magnitudes, so it bounds the sum of the products' terms)."""
+    E = np.einsum
+    ac, bc = np.abs(A.c), np.abs(B.c)
+    am, aj, aq = alg.split(A.X)
+    bm, bj, bq = alg.split(B.X)
+    s_am, s_aj, s_aq = (np.sum(np.abs(x), axis=0) for x in (am, aj, aq))
+    s_bm, s_bj, s_bq = (np.sum(np.abs(x), axis=0) for x in (bm, bj, bq))
+    sa, sb = s_am + s_aj + s_aq, s_bm + s_bj + s_bq
+    c = E(spec, A.c, B.c)
+    X = E(spec, A.c, B.X) + E(spec, A.X, B.c)
+    P = E(spec, aj[:, None], bj[None, :])  # (J, J, …): the products of every two joint terms, summed
+    off, diag = _pairs(alg)
+    for i, j, slot in off:
+        X[slot] = X[slot] + (P[i, j] + P[j, i])
+    for i, slot in diag:
+        X[slot] = X[slot] + P[i, i] * 0.5
+    for i, _ in diag:
+        c = c + P[i, i] * 0.5
+    J = alg.joints
+    gamma = (K + 4 + J) * _U / (1 - (K + 4 + J) * _U)
+    nonlinear = (E(spec, s_am, s_bm + s_bj) + E(spec, s_aj, s_bm) + E(spec, s_aq, sb)
+                 + E(spec, s_am + s_aj, s_bq))
+    if np.any(B.e):
+        nonlinear = nonlinear + E(spec, ac + sa, B.e)
+    if np.any(A.e):
+        nonlinear = nonlinear + E(spec, A.e, bc + sb)
+    if np.any(A.e) and np.any(B.e):
+        nonlinear = nonlinear + E(spec, A.e, B.e)
+    rounding = E(spec, ac, bc) + E(spec, ac, sb) + E(spec, sa, bc) + 2 * E(spec, s_aj, s_bj)
+    return AffineForm(c, X, _up(nonlinear + gamma * rounding + (K + 2) * _TINY))
 
 
 def stack(parts: list, axis: int) -> AffineForm:
@@ -299,6 +441,11 @@ def joint_cos_sin(q0: np.ndarray, r: np.ndarray, symbols: list[int | None], d: i
     q0 = np.asarray(q0, float)
     r = np.asarray(r, float)
     N, n = q0.shape
+    alg = _ORDER.get()
+    if alg is not None:
+        if d != alg.linear:
+            raise ValueError(f"{d} symbols under a second-order algebra of {alg.linear}")
+        return _joint_cos_sin2(q0, r, symbols, alg)
     point = ival.Interval(q0, q0)
     co, si = from_interval(ival.cos(point)), from_interval(ival.sin(point))
     whole = ival.Interval(np.nextafter(q0 - r, -np.inf), np.nextafter(q0 + r, np.inf))
@@ -322,4 +469,50 @@ def joint_cos_sin(q0: np.ndarray, r: np.ndarray, symbols: list[int | None], d: i
         es[:, j] = np.where(use_s, e_s, rs.e[:, j])
         cc[:, j] = np.where(use_c, co.c[:, j], rc.c[:, j])
         cs[:, j] = np.where(use_s, si.c[:, j], rs.c[:, j])
+    return AffineForm(cc, Xc, ec), AffineForm(cs, Xs, es)
+
+
+def _joint_cos_sin2(q0: np.ndarray, r: np.ndarray, symbols: list[int | None], alg: SecondOrder
+                    ) -> tuple[AffineForm, AffineForm]:
+    """`joint_cos_sin` in second order: ``cos(q0 + t) = cos q0 - sin(q0) t - cos(q0) t^2 / 2 + R`` with
+    ``|R| <= |t|^3 / 6`` and ``t^2 = r^2 (1 + nu) / 2`` (likewise for sin), or the ball on wide intervals
+    where that remainder exceeds the range (the joint's symbols then carry nothing)."""
+    N, n = q0.shape
+    point = ival.Interval(q0, q0)
+    co, si = from_interval(ival.cos(point)), from_interval(ival.sin(point))
+    whole = ival.Interval(np.nextafter(q0 - r, -np.inf), np.nextafter(q0 + r, np.inf))
+    rc, rs = from_interval(ival.cos(whole)), from_interval(ival.sin(whole))
+    D = alg.size
+    Xc, Xs = np.zeros((D, N, n)), np.zeros((D, N, n))
+    ec, es = co.e.copy(), si.e.copy()
+    cc, cs = co.c.copy(), si.c.copy()
+    for j, sym in enumerate(symbols):
+        if sym is None:
+            continue
+        rj = r[:, j]
+        cube = rj * rj * rj / 6 * (1 + 8 * _U)
+        # cos: centre C - C r^2/4, eps: -S r, nu: -C r^2/4 (C, S: cos q0, sin q0 within co.e, si.e)
+        quarter = rj * rj / 4
+        a_c, a_s = co.c[:, j] * quarter, si.c[:, j] * quarter
+        xc, xs = -si.c[:, j] * rj, co.c[:, j] * rj
+        c_c, c_s = co.c[:, j] - a_c, si.c[:, j] - a_s
+        pos = sym >= alg.first_joint
+        if not pos:
+            raise ValueError("a joint's symbol must be one of the algebra's joint symbols")
+        slot = alg.slot(sym, sym)
+        # what C, S's own radii, the roundings (a few per coefficient) and the cubic term add
+        e_c = _up(co.e[:, j] * (1 + 2 * quarter) + si.e[:, j] * rj + cube
+                  + 4 * _U * (np.abs(c_c) + np.abs(xc) + 2 * np.abs(a_c) + np.abs(co.c[:, j])))
+        e_s = _up(si.e[:, j] * (1 + 2 * quarter) + co.e[:, j] * rj + cube
+                  + 4 * _U * (np.abs(c_s) + np.abs(xs) + 2 * np.abs(a_s) + np.abs(si.c[:, j])))
+        use_c = e_c + np.abs(a_c) <= rc.e[:, j]  # within the range: keep the correlations
+        use_s = e_s + np.abs(a_s) <= rs.e[:, j]
+        Xc[sym, :, j] = np.where(use_c, xc, 0.0)
+        Xs[sym, :, j] = np.where(use_s, xs, 0.0)
+        Xc[slot, :, j] = np.where(use_c, -a_c, 0.0)
+        Xs[slot, :, j] = np.where(use_s, -a_s, 0.0)
+        ec[:, j] = np.where(use_c, e_c, rc.e[:, j])
+        es[:, j] = np.where(use_s, e_s, rs.e[:, j])
+        cc[:, j] = np.where(use_c, c_c, rc.c[:, j])
+        cs[:, j] = np.where(use_s, c_s, rs.c[:, j])
     return AffineForm(cc, Xc, ec), AffineForm(cs, Xs, es)

@@ -519,7 +519,9 @@ class SpatialEnclosures:
         if which == "known":
             return tuple(x[None] for x in self._known)
         src = self._true if which == "true" else self._delta
-        return tuple(_pad(_take(x, vertices), d) for x in src)
+        k = self.vertices.symbols
+        more = A.SecondOrder(linear=k + d, joints=k + d).size - k  # the joints' and the pairs' symbols
+        return tuple(_pad(_take(x, vertices), more) for x in src)
 
     def _composites(self, lo, hi, vertices, which: str, cols):
         trig = self._joints(lo, hi, cols)
@@ -552,12 +554,20 @@ class SpatialEnclosures:
                    "C_u": ("C", "delta", True), "C_k": ("C", "known", True), "G_u": ("G", "delta", False),
                    "dG_u": ("G", "delta", True), "G_k": ("G", "known", False)}
 
+    def _algebra(self, family: str) -> A.SecondOrder:
+        cols = self.gravity_joints if family == "G" else self.inertial_joints
+        d = self.vertices.symbols + len(cols)
+        return A.SecondOrder(linear=d, joints=d)
+
     def _form(self, quantity: str, lo, hi, v) -> AffineForm:
+        """The quantity over each box in second-order forms (`certify.model.affine.SecondOrder`: the mass
+        symbols, then the joints' symbols, then their pairs')."""
         family, which, derivative = self._QUANTITIES[quantity]
-        if family == "G":
-            return self._gravity(lo, hi, v, which, derivative)
-        f = self._inertial(lo, hi, v, which, derivative)
-        return christoffel(f) if family == "C" else f
+        with A.second_order(self._algebra(family)):
+            if family == "G":
+                return self._gravity(lo, hi, v, which, derivative)
+            f = self._inertial(lo, hi, v, which, derivative)
+            return christoffel(f) if family == "C" else f
 
     def _range(self, quantity: str, qlo, qhi, vertices=None) -> ival.Interval:
         """The interval enclosure (the form's range) of a quantity, a chunk at a time."""
@@ -654,15 +664,17 @@ class SpatialEnclosures:
     def affine(self, quantity: str, qlo: np.ndarray, qhi: np.ndarray, vertices=None) -> Taylor:
         """Quantity "M", "M_u", "G_u", "dG_u" or "C_u" (the Christoffel symbols of M_u, (n, n, n)) over each
         box as a `Taylor` form: its affine form's centre, coefficients and remainder."""
+        alg = self._algebra(self._QUANTITIES[quantity][0])
+
         def call(lo, hi, v):
             c, X, e = self._form(quantity, lo, hi, v)._full()
-            # the mass symbols' terms join the remainder, the slopes are the joints' (the vertex rule over
-            # the masses too measured no tighter on the PUMA 560 and cost 8x: 2^8 corners instead of 2^5)
+            # the mass symbols' and the joint pairs' terms join the remainder, the slopes are the joints'
+            # (the vertex rule over the masses too measured no tighter on the PUMA 560 and cost 8x: 2^8
+            # corners instead of 2^5)
             k = self.vertices.symbols
-            if k:
-                e = e + np.sum(np.abs(X[:k]), axis=0) * (1 + 2.0**-40)
-                X = X[k:]
-            return Taylor(center=np.asarray(c), slopes=np.moveaxis(np.asarray(X), 0, 2),
+            m, j, q = X[:k], X[k:alg.linear], X[alg.linear:]
+            e = e + (np.sum(np.abs(m), axis=0) + np.sum(np.abs(q), axis=0)) * (1 + 2.0**-40)
+            return Taylor(center=np.asarray(c), slopes=np.moveaxis(np.asarray(j), 0, 2),
                           remainder=np.asarray(e))
 
         return _chunked(call, qlo, qhi, vertices, self.vertex_count)
