@@ -354,7 +354,9 @@ def einsum(spec: str, a, b) -> AffineForm:
 def _einsum2(spec: str, A: AffineForm, B: AffineForm, K: int, alg: SecondOrder) -> AffineForm:
     """`einsum` of two second-order forms: `_mul2`'s rule with every product summed as the spec sums
     it (each remainder term an einsum of the magnitudes, so it bounds the sum of the products' terms)."""
-    E = np.einsum
+    def E(spec, a, b):
+        return np.einsum(spec, a, b, optimize=True)
+
     ac, bc = np.abs(A.c), np.abs(B.c)
     am, aj, aq = alg.split(A.X)
     bm, bj, bq = alg.split(B.X)
