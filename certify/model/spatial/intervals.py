@@ -216,13 +216,6 @@ def spatial_matrix(m: AffineForm, h: AffineForm, inertia: AffineForm) -> AffineF
                           A.concatenate([Hh.swapaxes(-1, -2), m[..., None, None] * eye], -1)], -2)
 
 
-def _gathers(n: int):
-    a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-    k3, a3, b3 = np.meshgrid(np.arange(n), np.arange(n), np.arange(n), indexing="ij")
-    j3 = np.maximum(a3, b3)
-    return a, b, k3, a3, b3, j3, np.maximum(j3, k3)
-
-
 def _dot(x: AffineForm, y: AffineForm) -> AffineForm:
     return A.einsum("...x,...x->...", x, y)
 
@@ -234,16 +227,26 @@ def inertia_forms(S: AffineForm, L: AffineForm, derivative: bool) -> AffineForm:
     `certify.model.spatial.chain.mass_matrix_derivative` (``X_ka = S_k x S_a``, c = max(j, k))."""
     n = S.shape[-2]
     Cr = A.einsum("...fxy,...fby->...fbx", L, S)  # Ic_f S_b in frame f
-    a, b, k3, a3, b3, j3, c3 = _gathers(n)
+    a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
     if not derivative:
         return _dot(S[..., np.maximum(a, b), a, :], Cr[..., np.maximum(a, b), b, :])
     X = _mcross(S[..., :, :, None, :], S[..., :, None, :, :])  # (…, f, k, a, 6) in frame f
-    ka = (k3 < a3).astype(float)
-    kb = (k3 < b3).astype(float)
-    return (_dot(X[..., j3, k3, a3, :], Cr[..., j3, b3, :]) * ka
-            + _dot(Cr[..., j3, a3, :], X[..., j3, k3, b3, :]) * kb
-            - _dot(X[..., c3, k3, a3, :], Cr[..., c3, b3, :])
-            - _dot(Cr[..., c3, a3, :], X[..., c3, k3, b3, :]))
+    # dM_ab / dq_k is symmetric in (a, b): the pairs a <= b only (k, p), then every (a, b) read from them
+    ta, tb = np.triu_indices(n)
+    k2 = np.broadcast_to(np.arange(n)[:, None], (n, len(ta)))
+    a2, b2 = np.broadcast_to(ta, k2.shape), np.broadcast_to(tb, k2.shape)
+    j2 = np.maximum(a2, b2)
+    c2 = np.maximum(j2, k2)
+    ka = (k2 < a2).astype(float)
+    kb = (k2 < b2).astype(float)
+    tri = (_dot(X[..., j2, k2, a2, :], Cr[..., j2, b2, :]) * ka
+           + _dot(Cr[..., j2, a2, :], X[..., j2, k2, b2, :]) * kb
+           - _dot(X[..., c2, k2, a2, :], Cr[..., c2, b2, :])
+           - _dot(Cr[..., c2, a2, :], X[..., c2, k2, b2, :]))  # (…, n, p)
+    where = np.zeros((n, n), int)
+    where[ta, tb] = np.arange(len(ta))
+    where[tb, ta] = np.arange(len(ta))
+    return tri[..., :, where]
 
 
 def _mcross(a: AffineForm, b: AffineForm) -> AffineForm:
