@@ -10,6 +10,9 @@ every intermediate quantity on each joint is carried exactly, so large terms tha
 A product's remainder is ``s_x s_y + (|c_x| + s_x) e_y + (|c_y| + s_y) e_x + e_x e_y`` with ``s = sum_i
 |X_i|``: second order in the box's size, where an interval enclosure's excess is first order.
 
+Second-order forms (`SecondOrder`, switched on for a block by `second_order`): the products of noise
+symbols become symbols of their own, so a product's remainder is third order in the box's size.
+
 Rounding: centres and coefficients are computed in floating point, as the float code computes them, and
 every rounding error goes into e: ``|fl(sum_k a_k b_k) - sum_k a_k b_k| <= gamma_K sum_k |a_k b_k|`` for
 any summation order of K products (``gamma_K = K u / (1 - K u)``, u = 2^-53; Higham, *Accuracy and
@@ -50,36 +53,37 @@ def _key(key) -> tuple:
 
 @dataclass(frozen=True)
 class SecondOrder:
-    """The symbols of second-order forms: ``linear`` noise symbols eps_0..eps_(linear-1), of which
-    ``joints`` (the last ones) also have their products as symbols of their own, one slot each after the
-    linear ones: ``nu_i = 2 eps_i^2 - 1`` for a joint symbol with itself and ``eta_ij = eps_i eps_j`` (i < j)
-    for two of them, each again in [-1, 1]. A product of two forms then keeps its quadratic part in the
-    joints exactly (terms that cancel across a sum of products cancel), and only what is third order or
-    involves another symbol twice goes into the remainder: on a box of half-width r, the remainder is O(r^3)
-    where a first-order form's is O(r^2) (measured on the PUMA 560's Christoffel symbols at r = 0.05: the
-    second-order part is 2-3 % of the norm, the first-order forms' remainder 55-110 %)."""
+    """The symbols of second-order forms: ``linear`` noise symbols eps_0..eps_(linear-1), of which the last
+    ``tracked`` ones also have their products as symbols of their own, one slot each after the linear ones:
+    ``nu_i = 2 eps_i^2 - 1`` for a tracked symbol with itself and ``eta_ij = eps_i eps_j`` (i < j) for two of
+    them, each again in [-1, 1]. A product of two forms then keeps its quadratic part in the tracked symbols
+    exactly (terms that cancel across a sum of products cancel), and only what is third order or involves an
+    untracked symbol twice goes into the remainder: on a box of half-width r, the remainder is O(r^3) where a
+    first-order form's is O(r^2) (measured on the PUMA 560's Christoffel symbols at r = 0.05: the second-order
+    part is 2-3 % of the norm, the first-order forms' remainder 55-110 %). The spatial interval face tracks
+    every symbol (its joints' and its mass symbols'); `joint_cos_sin` needs a joint's symbol to be tracked."""
 
     linear: int
-    joints: int
+    tracked: int
 
     @property
-    def first_joint(self) -> int:
-        return self.linear - self.joints
+    def first_tracked(self) -> int:
+        return self.linear - self.tracked
 
     @property
     def size(self) -> int:
-        """How many coefficients a form carries: the linear symbols and the joints' pairs."""
-        return self.linear + self.joints * (self.joints + 1) // 2
+        """How many coefficients a form carries: the linear symbols and the tracked ones' pairs."""
+        return self.linear + self.tracked * (self.tracked + 1) // 2
 
     def slot(self, i: int, j: int) -> int:
-        """The slot of eps_i eps_j (i <= j, both joint symbols, counted among all linear symbols)."""
-        a, b = i - self.first_joint, j - self.first_joint
-        J = self.joints
+        """The slot of eps_i eps_j (i <= j, both tracked, counted among all linear symbols)."""
+        a, b = i - self.first_tracked, j - self.first_tracked
+        J = self.tracked
         return self.linear + a * J - a * (a - 1) // 2 + (b - a)
 
     def split(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The coefficients of the other (mass) symbols, of the joint symbols, of the pairs."""
-        f = self.first_joint
+        """The coefficients of the untracked symbols, of the tracked ones, of the pairs."""
+        f = self.first_tracked
         return X[:f], X[f:self.linear], X[self.linear:]
 
 
@@ -112,10 +116,10 @@ def _algebra(*Xs) -> SecondOrder | None:
 
 
 def _pairs(alg: SecondOrder) -> tuple[list[tuple[int, int, int]], list[tuple[int, int]]]:
-    """(i, j, slot) of every joint pair i < j (local joint indices), and (i, slot) of every joint i."""
-    f = alg.first_joint
-    off = [(a, b, alg.slot(f + a, f + b)) for a in range(alg.joints) for b in range(a + 1, alg.joints)]
-    diag = [(a, alg.slot(f + a, f + a)) for a in range(alg.joints)]
+    """(i, j, slot) of every tracked pair i < j (indices among the tracked), and (i, slot) of every one."""
+    f = alg.first_tracked
+    off = [(a, b, alg.slot(f + a, f + b)) for a in range(alg.tracked) for b in range(a + 1, alg.tracked)]
+    diag = [(a, alg.slot(f + a, f + a)) for a in range(alg.tracked)]
     return off, diag
 
 
@@ -228,7 +232,7 @@ class AffineForm:
 
 def _mul2(a: AffineForm, b: AffineForm, alg: SecondOrder) -> AffineForm:
     """The second-order product (`SecondOrder`): with x = c_x + sum X_s sigma_s + E_x, the products of two
-    joint symbols' terms go to their pair's slot (eps_i^2 = (1 + nu_i) / 2: half to the centre), and into
+    tracked symbols' terms go to their pair's slot (eps_i^2 = (1 + nu_i) / 2: half to the centre), and into
     the remainder: pairs that involve a mass symbol, every product with a pair's term (third order and up),
     the remainders' products, and every rounding."""
     ac, bc = np.abs(a.c), np.abs(b.c)
@@ -250,7 +254,7 @@ def _mul2(a: AffineForm, b: AffineForm, alg: SecondOrder) -> AffineForm:
                  + s_aq * sb + (s_am + s_aj) * s_bq  # a pair's term times anything
                  + (ac + sa) * b.e + (bc + sb) * a.e + a.e * b.e)
     # each coefficient a few roundings (products, up to J + 2 additions per slot), the centre likewise
-    rounding = (4 + alg.joints) * _U * (ac * bc + ac * sb + sa * bc + 2 * s_aj * s_bj)
+    rounding = (4 + alg.tracked) * _U * (ac * bc + ac * sb + sa * bc + 2 * s_aj * s_bj)
     return AffineForm(c, X, _up(nonlinear + rounding))
 
 
@@ -365,7 +369,7 @@ def _einsum2(spec: str, A: AffineForm, B: AffineForm, K: int, alg: SecondOrder) 
     sa, sb = s_am + s_aj + s_aq, s_bm + s_bj + s_bq
     c = E(spec, A.c, B.c)
     X = E(spec, A.c, B.X) + E(spec, A.X, B.c)
-    P = E(spec, aj[:, None], bj[None, :])  # (J, J, …): the products of every two joint terms, summed
+    P = E(spec, aj[:, None], bj[None, :])  # (J, J, …): every two tracked terms' products, summed
     off, diag = _pairs(alg)
     for i, j, slot in off:
         X[slot] = X[slot] + (P[i, j] + P[j, i])
@@ -373,7 +377,7 @@ def _einsum2(spec: str, A: AffineForm, B: AffineForm, K: int, alg: SecondOrder) 
         X[slot] = X[slot] + P[i, i] * 0.5
     for i, _ in diag:
         c = c + P[i, i] * 0.5
-    J = alg.joints
+    J = alg.tracked
     gamma = (K + 4 + J) * _U / (1 - (K + 4 + J) * _U)
     nonlinear = (E(spec, s_am, s_bm + s_bj) + E(spec, s_aj, s_bm) + E(spec, s_aq, sb)
                  + E(spec, s_am + s_aj, s_bq))
@@ -498,9 +502,9 @@ def _joint_cos_sin2(q0: np.ndarray, r: np.ndarray, symbols: list[int | None], al
         a_c, a_s = co.c[:, j] * quarter, si.c[:, j] * quarter
         xc, xs = -si.c[:, j] * rj, co.c[:, j] * rj
         c_c, c_s = co.c[:, j] - a_c, si.c[:, j] - a_s
-        pos = sym >= alg.first_joint
+        pos = sym >= alg.first_tracked
         if not pos:
-            raise ValueError("a joint's symbol must be one of the algebra's joint symbols")
+            raise ValueError("a joint's symbol must be one of the algebra's tracked symbols")
         slot = alg.slot(sym, sym)
         # what C, S's own radii, the roundings (a few per coefficient) and the cubic term add
         e_c = _up(co.e[:, j] * (1 + 2 * quarter) + si.e[:, j] * rj + cube

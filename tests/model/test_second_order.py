@@ -32,9 +32,9 @@ def _sigma(alg: SecondOrder, eps) -> list[Fraction]:
     """Every symbol's value at eps: the linear ones, then nu_i and eta_ij of the tracked ones, exactly."""
     e = [Fraction(float(x)) for x in eps]
     out = list(e)
-    f = alg.first_joint
-    for a in range(alg.joints):
-        for b in range(a, alg.joints):
+    f = alg.first_tracked
+    for a in range(alg.tracked):
+        for b in range(a, alg.tracked):
             i, j = f + a, f + b
             assert alg.slot(i, j) == len(out)
             out.append(2 * e[i] * e[i] - 1 if i == j else e[i] * e[j])
@@ -134,7 +134,7 @@ def test_joint_cos_sin_in_second_order_hold_cos_and_sin(seed, dims):
     N, n = 2, 4
     q0 = rng.uniform(-7, 7, (N, n)) * np.where(rng.random((N, n)) < 0.2, 150.0, 1.0)
     r = 10.0 ** rng.uniform(-8, 0.2, (N, n))
-    tracked = list(range(alg.first_joint, alg.linear))
+    tracked = list(range(alg.first_tracked, alg.linear))
     symbols = [int(rng.choice(tracked)) if rng.random() < 0.8 else None for _ in range(n)]
     with A.second_order(alg):
         co, si = A.joint_cos_sin(q0, r, symbols, alg.linear)

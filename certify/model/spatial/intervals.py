@@ -1,8 +1,9 @@
 """A spatial arm's interval face (`certify.model.enclosures.Enclosures`): the regressor dynamics of
-`certify.model.spatial.chain` evaluated in affine arithmetic (`certify.model.affine`) over batches of joint
-boxes, at parameter vertices. The same evaluation gives each quantity's first-order Taylor form over the box
-(centre, one slope per joint, an enclosed second-order remainder) for the vertex rule (MATH.md 8.4,
-`certify.bounds.vertex_rule`), and its interval enclosure (the form's range).
+`certify.model.spatial.chain` evaluated in second-order affine arithmetic (`certify.model.affine`,
+`SecondOrder`: the products of every two noise symbols are symbols too) over batches of joint boxes, at
+parameter vertices. The same evaluation gives each quantity's Taylor form over the box (centre, one slope per
+joint, an enclosed remainder that holds the products' terms and what is third order) for the vertex rule
+(MATH.md 8.4, `certify.bounds.vertex_rule`), and its interval enclosure (the form's range).
 
 **Geometry.** The robot's placements are the exact rotations nearest the chain's float matrices (their
 orthogonal polar factors) and its float translations: each fixed rotation enters as a ball of radius
@@ -28,7 +29,7 @@ true and the known terms. G is bilinear in ``pi`` and gravity: the decimal gravi
 controller's double differ by a rounding, which `SpatialEnclosures._gravity` carries as a term of its own.
 
 Shapes as in `certify.model.enclosures`; a form's coefficients carry a leading noise axis (the mass symbols
-first, then one per joint of the box).
+first, then one per joint of the box, then one per product of two of them).
 """
 
 from __future__ import annotations
@@ -523,7 +524,7 @@ class SpatialEnclosures:
             return tuple(x[None] for x in self._known)
         src = self._true if which == "true" else self._delta
         k = self.vertices.symbols
-        more = A.SecondOrder(linear=k + d, joints=k + d).size - k  # the joints' and the pairs' symbols
+        more = A.SecondOrder(linear=k + d, tracked=k + d).size - k  # the joints' and the pairs' symbols
         return tuple(_pad(_take(x, vertices), more) for x in src)
 
     def _composites(self, lo, hi, vertices, which: str, cols):
@@ -560,11 +561,11 @@ class SpatialEnclosures:
     def _algebra(self, family: str) -> A.SecondOrder:
         cols = self.gravity_joints if family == "G" else self.inertial_joints
         d = self.vertices.symbols + len(cols)
-        return A.SecondOrder(linear=d, joints=d)
+        return A.SecondOrder(linear=d, tracked=d)
 
     def _form(self, quantity: str, lo, hi, v) -> AffineForm:
         """The quantity over each box in second-order forms (`certify.model.affine.SecondOrder`: the mass
-        symbols, then the joints' symbols, then their pairs')."""
+        symbols, then the joints', then the products of every two of them)."""
         family, which, derivative = self._QUANTITIES[quantity]
         with A.second_order(self._algebra(family)):
             if family == "G":
@@ -663,7 +664,7 @@ class SpatialEnclosures:
         top = np.max(w) if np.all(np.isfinite(w)) and np.max(w) > 0 else 1.0
         return np.clip(np.sqrt(np.where(np.isfinite(w), w / top, 1.0)), 0.05, 1.0)
 
-    # --- first-order Taylor forms (MATH.md 8.4) -----------------------------------------------------------
+    # --- Taylor forms for the vertex rule (MATH.md 8.4) -----------------------------------------------------
     def affine(self, quantity: str, qlo: np.ndarray, qhi: np.ndarray, vertices=None) -> Taylor:
         """Quantity "M", "M_u", "G_u", "dG_u" or "C_u" (the Christoffel symbols of M_u, (n, n, n)) over each
         box as a `Taylor` form: its affine form's centre, coefficients and remainder."""
@@ -671,12 +672,12 @@ class SpatialEnclosures:
 
         def call(lo, hi, v):
             c, X, e = self._form(quantity, lo, hi, v)._full()
-            # the mass symbols' and the joint pairs' terms join the remainder, the slopes are the joints'
-            # (the vertex rule over the masses too measured no tighter on the PUMA 560 and cost 8x: 2^8
-            # corners instead of 2^5)
+            # the mass symbols' and the products' terms join the remainder (the whole sum rounded up), the
+            # slopes are the joints' (the vertex rule over the masses too measured no tighter on the PUMA 560
+            # and cost 8x: 2^8 corners instead of 2^5)
             k = self.vertices.symbols
             m, j, q = X[:k], X[k:alg.linear], X[alg.linear:]
-            e = e + (np.sum(np.abs(m), axis=0) + np.sum(np.abs(q), axis=0)) * (1 + 2.0**-40)
+            e = (e + np.sum(np.abs(m), axis=0) + np.sum(np.abs(q), axis=0)) * (1 + 2.0**-40) + 2.0**-1000
             return Taylor(center=np.asarray(c), slopes=np.moveaxis(np.asarray(j), 0, 2),
                           remainder=np.asarray(e))
 
