@@ -233,8 +233,8 @@ class AffineForm:
 def _mul2(a: AffineForm, b: AffineForm, alg: SecondOrder) -> AffineForm:
     """The second-order product (`SecondOrder`): with x = c_x + sum X_s sigma_s + E_x, the products of two
     tracked symbols' terms go to their pair's slot (eps_i^2 = (1 + nu_i) / 2: half to the centre), and into
-    the remainder: pairs that involve a mass symbol, every product with a pair's term (third order and up),
-    the remainders' products, and every rounding."""
+    the remainder: pairs that involve an untracked symbol, every product with a pair's term (third order and
+    up), the remainders' products, and every rounding (sums of nonnegative terms, rounded up at the end)."""
     ac, bc = np.abs(a.c), np.abs(b.c)
     am, aj, aq = alg.split(a.X)
     bm, bj, bq = alg.split(b.X)
@@ -250,7 +250,7 @@ def _mul2(a: AffineForm, b: AffineForm, alg: SecondOrder) -> AffineForm:
     for (_, slot), h in zip(diag, half, strict=True):
         X[slot] = X[slot] + h
     c = c + sum(half)
-    nonlinear = (s_am * (s_bm + s_bj) + s_aj * s_bm  # pairs with a mass symbol
+    nonlinear = (s_am * (s_bm + s_bj) + s_aj * s_bm  # pairs with an untracked symbol
                  + s_aq * sb + (s_am + s_aj) * s_bq  # a pair's term times anything
                  + (ac + sa) * b.e + (bc + sb) * a.e + a.e * b.e)
     # each coefficient a few roundings (products, up to J + 2 additions per slot), the centre likewise
