@@ -86,7 +86,7 @@ def m1_lower(enc: Enclosures, tight: TightForms | None, box=None) -> PerVertex:
     (that minimum is at most the midpoint eigenvalue of the vertex attaining it), and Weyl's bound stands."""
 
     def evaluate(lo, hi, _t, v):  # m1 = inf lambda_min(M(q, theta)), MATH.md section 2
-        if _taylor(enc):  # the vertex rule, and the rotor inertias' bound where larger
+        if enc.affine_forms:  # the vertex rule, and the rotor inertias' bound where larger
             out = vertex_rule.lambda_min_lower(enc.affine("M", lo, hi, v))
             return out if tight is None else np.maximum(out, tight.lambda_min_lower(lo, hi, v))
         M = enc.M(lo, hi, v)  # (N, W, n, n)
@@ -104,12 +104,6 @@ def m1_lower(enc: Enclosures, tight: TightForms | None, box=None) -> PerVertex:
     return PerVertex(evaluate, *_axis(enc, "M"), split_weights=_weights(enc, "M", box))
 
 
-def _taylor(enc: Enclosures) -> bool:
-    """Whether the implementation offers first-order Taylor forms (`Enclosures.affine`): then the vertex
-    rule (`certify.bounds.vertex_rule`) bounds its extremes, second order in the box's size."""
-    return enc.affine_forms
-
-
 def _weights(enc: Enclosures, quantity: str, box) -> np.ndarray | None:
     """The implementation's split weights for a search of ``quantity`` over ``box`` (lo, hi), if any."""
     if box is None or not hasattr(enc, "split_weights"):
@@ -118,14 +112,14 @@ def _weights(enc: Enclosures, quantity: str, box) -> np.ndarray | None:
 
 
 def m2_upper(enc: Enclosures, box=None) -> PerVertex:  # m2 = sup lambda_max(M); section 2
-    if _taylor(enc):
+    if enc.affine_forms:
         return PerVertex(lambda lo, hi, _t, v: vertex_rule.lambda_max_upper(enc.affine("M", lo, hi, v)),
                          *_axis(enc, "M"), split_weights=_weights(enc, "M", box))
     return PerVertex(lambda lo, hi, _t, v: lambda_bounds(enc.M(lo, hi, v))[1], *_axis(enc, "M"))
 
 
 def m3_upper(enc: Enclosures, box=None) -> PerVertex:  # m3 = sup ||M - M_k||; section 2
-    if _taylor(enc):
+    if enc.affine_forms:
         return PerVertex(lambda lo, hi, _t, v: vertex_rule.sym_norm_upper(enc.affine("M_u", lo, hi, v)),
                          *_axis(enc, "M"), split_weights=_weights(enc, "M_u", box))
     return PerVertex(lambda lo, hi, _t, v: sym_norm_upper(enc.M_u(lo, hi, v)), *_axis(enc, "M"))
@@ -245,7 +239,7 @@ def g_u_upper(enc: Enclosures, goal: np.ndarray | None, box=None) -> PerVertex:
     ``G(goal) - G_k(goal)``, MATH.md section 4) of ``||G_u(q) - G_u(goal)||``."""
 
     def evaluate(lo, hi, _t, v):
-        if goal is None and _taylor(enc):
+        if goal is None and enc.affine_forms:
             return vertex_rule.vector_norm_upper(enc.affine("G_u", lo, hi, v))
         Gv = enc.G_u(lo, hi, v)  # (N, W, n)
         if goal is not None:
@@ -258,7 +252,7 @@ def g_u_upper(enc: Enclosures, goal: np.ndarray | None, box=None) -> PerVertex:
 
 
 def L_g_upper(enc: Enclosures, box=None) -> PerVertex:  # L_g = sup ||dG_u/dq||; section 4
-    if _taylor(enc):
+    if enc.affine_forms:
         return PerVertex(lambda lo, hi, _t, v: vertex_rule.sym_norm_upper(enc.affine("dG_u", lo, hi, v)),
                          *_axis(enc, "G"), split_weights=_weights(enc, "dG_u", box))
     return PerVertex(lambda lo, hi, _t, v: sym_norm_upper(enc.dG_u(lo, hi, v)), *_axis(enc, "G"))

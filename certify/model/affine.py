@@ -1,5 +1,5 @@
-"""Affine arithmetic on NumPy arrays: first-order Taylor forms with an enclosed remainder, for enclosures
-of sums of products over joint boxes (`certify.model.spatial.intervals`).
+"""Affine arithmetic on NumPy arrays: Taylor forms of first (or second) order with an enclosed remainder, for
+enclosures of sums of products over joint boxes (`certify.model.spatial.intervals`).
 
 An `AffineForm` ``(c, X, e)`` stands for the set of arrays ``c + sum_i X[i] eps_i + E`` over every noise
 symbol ``eps_i in [-1, 1]`` and every ``|E| <= e`` entrywise (Comba & Stolfi, "Affine arithmetic and its
@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import ival
@@ -121,6 +122,27 @@ def _pairs(alg: SecondOrder) -> tuple[list[tuple[int, int, int]], list[tuple[int
     off = [(a, b, alg.slot(f + a, f + b)) for a in range(alg.tracked) for b in range(a + 1, alg.tracked)]
     diag = [(a, alg.slot(f + a, f + a)) for a in range(alg.tracked)]
     return off, diag
+
+
+def _parts(alg: SecondOrder, X: np.ndarray):
+    """The tracked symbols' coefficients and the spreads (sums of magnitudes) of the untracked symbols', the
+    tracked ones' and the pairs' (unrounded: each is used in a sum of nonnegative terms, rounded up)."""
+    m, j, q = alg.split(X)
+    return j, np.sum(np.abs(m), axis=0), np.sum(np.abs(j), axis=0), np.sum(np.abs(q), axis=0)
+
+
+def _place_pairs(alg: SecondOrder, X: np.ndarray, c, pair: Callable[[int, int], np.ndarray]):
+    """Add the products of tracked terms, ``pair(i, j)`` for the terms of tracked symbols i of the one
+    operand and j of the other, to their slots of X (in place) and to the centre c (eps_i^2 = (1 + nu_i) / 2:
+    half of each square to the centre, half to nu_i's slot); returns the new centre."""
+    off, diag = _pairs(alg)
+    for i, j, slot in off:
+        X[slot] = X[slot] + (pair(i, j) + pair(j, i))
+    for i, slot in diag:
+        half = pair(i, i) * 0.5
+        X[slot] = X[slot] + half
+        c = c + half
+    return c
 
 
 @dataclass(frozen=True)
@@ -236,20 +258,11 @@ def _mul2(a: AffineForm, b: AffineForm, alg: SecondOrder) -> AffineForm:
     the remainder: pairs that involve an untracked symbol, every product with a pair's term (third order and
     up), the remainders' products, and every rounding (sums of nonnegative terms, rounded up at the end)."""
     ac, bc = np.abs(a.c), np.abs(b.c)
-    am, aj, aq = alg.split(a.X)
-    bm, bj, bq = alg.split(b.X)
-    s_am, s_aj, s_aq = (np.sum(np.abs(x), axis=0) for x in (am, aj, aq))
-    s_bm, s_bj, s_bq = (np.sum(np.abs(x), axis=0) for x in (bm, bj, bq))
+    aj, s_am, s_aj, s_aq = _parts(alg, a.X)
+    bj, s_bm, s_bj, s_bq = _parts(alg, b.X)
     sa, sb = s_am + s_aj + s_aq, s_bm + s_bj + s_bq
     X = a.c * b.X + b.c * a.X
-    c = a.c * b.c
-    off, diag = _pairs(alg)
-    for i, j, slot in off:
-        X[slot] = X[slot] + (aj[i] * bj[j] + aj[j] * bj[i])
-    half = [(aj[i] * bj[i]) * 0.5 for i, _ in diag]
-    for (_, slot), h in zip(diag, half, strict=True):
-        X[slot] = X[slot] + h
-    c = c + sum(half)
+    c = _place_pairs(alg, X, a.c * b.c, lambda i, j: aj[i] * bj[j])
     nonlinear = (s_am * (s_bm + s_bj) + s_aj * s_bm  # pairs with an untracked symbol
                  + s_aq * sb + (s_am + s_aj) * s_bq  # a pair's term times anything
                  + (ac + sa) * b.e + (bc + sb) * a.e + a.e * b.e)
@@ -362,21 +375,12 @@ def _einsum2(spec: str, A: AffineForm, B: AffineForm, K: int, alg: SecondOrder) 
         return np.einsum(spec, a, b, optimize=True)
 
     ac, bc = np.abs(A.c), np.abs(B.c)
-    am, aj, aq = alg.split(A.X)
-    bm, bj, bq = alg.split(B.X)
-    s_am, s_aj, s_aq = (np.sum(np.abs(x), axis=0) for x in (am, aj, aq))
-    s_bm, s_bj, s_bq = (np.sum(np.abs(x), axis=0) for x in (bm, bj, bq))
+    aj, s_am, s_aj, s_aq = _parts(alg, A.X)
+    bj, s_bm, s_bj, s_bq = _parts(alg, B.X)
     sa, sb = s_am + s_aj + s_aq, s_bm + s_bj + s_bq
-    c = E(spec, A.c, B.c)
     X = E(spec, A.c, B.X) + E(spec, A.X, B.c)
     P = E(spec, aj[:, None], bj[None, :])  # (J, J, …): every two tracked terms' products, summed
-    off, diag = _pairs(alg)
-    for i, j, slot in off:
-        X[slot] = X[slot] + (P[i, j] + P[j, i])
-    for i, slot in diag:
-        X[slot] = X[slot] + P[i, i] * 0.5
-    for i, _ in diag:
-        c = c + P[i, i] * 0.5
+    c = _place_pairs(alg, X, E(spec, A.c, B.c), lambda i, j: P[i, j])
     J = alg.tracked
     gamma = (K + 4 + J) * _U / (1 - (K + 4 + J) * _U)
     nonlinear = (E(spec, s_am, s_bm + s_bj) + E(spec, s_aj, s_bm) + E(spec, s_aq, sb)

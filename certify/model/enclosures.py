@@ -69,8 +69,8 @@ class Enclosures(Protocol):
         -Vm(q, v)`` over the inertial joints, for the nominal and for every parameter vector of the box (which
         the mirror maps onto itself), so that M_u's and Vm_u's extremes over a joint box symmetric about 0
         are those over half of it
-    affine_forms : whether `affine` gives first-order Taylor forms (then the searches bound M's, M_u's and
-        G_u's extremes by the vertex rule, `certify.bounds.vertex_rule`)
+    affine_forms : whether `affine` gives Taylor forms (then the searches bound the extremes of M, M_u, G_u,
+        dG_u and the Christoffel symbols of M_u by the vertex rule, `certify.bounds.vertex_rule`)
     """
 
     @property
@@ -145,9 +145,10 @@ class Enclosures(Protocol):
 
     def affine(self, quantity: str, qlo: np.ndarray, qhi: np.ndarray, vertices: np.ndarray | None = None
                ) -> Any:
-        """When `affine_forms`: quantity ("M", "M_u", "G_u") over each box as its value at the box's centre
-        plus a linear term, with an enclosed remainder (an ``Affine`` of `certify.model.spatial.intervals`:
-        center, slopes, remainder, half-widths), at the same vertex axis as `M`, `M_u`, `G_u`."""
+        """When `affine_forms`: quantity ("M", "M_u", "G_u", "dG_u" or "C_u") over each box as a centre plus
+        one slope per joint of the box (in the box's scaled coordinates), with an enclosed remainder (a
+        ``Taylor`` of `certify.model.spatial.intervals`: center, slopes, remainder), at the same vertex axis
+        as `M`, `M_u`, `G_u`."""
         ...
 
     def tight_forms(self) -> TightForms | None:

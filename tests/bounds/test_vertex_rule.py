@@ -7,8 +7,8 @@ by NumPy's eigvalsh / norm with a small float tolerance, and exactly (python-fli
 `fractions.Fraction`) on adversarial 1x1 and 2x2 cases whose vertex matrices round (cancelling slopes,
 remainders far above the centre). With R = 0 and small d the bounds are tight: the largest (smallest) value
 over the vertices, within 1e-9 relative. End to end: on random spatial arms, the bounds of M's, M_u's, G_u's
-and dG_u's Taylor forms (`SpatialEnclosures.affine`) hold the float model's extremes over dense samples of
-the box at the vertex's masses.
+and dG_u's Taylor forms (`SpatialEnclosures.affine`), and c_u's stacked bound, hold the float model's
+extremes over dense samples of the box at the vertex's masses.
 
 Regressions for defects this file found: `vector_norm_upper` added ``|B_s| + R`` rounded to nearest; a vertex
 that overflows dropped out of the maximum over vertices (ival reads [inf, inf] as an empty interval);
@@ -29,6 +29,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from certify.bounds import vertex_rule as vr
+from certify.bounds.evaluators import c_u_stacked_upper
 from certify.model.spatial.intervals import Taylor
 from tests.model.spatial.test_intervals import _arm, _boxes, _joints, _theta
 
@@ -239,8 +240,9 @@ def test_matrix_norm_bound_holds_exactly_on_adversarial_forms(seed, d):
 @given(seeds, st.integers(2, 6), st.sampled_from(["standard", "modified"]), st.booleans())
 def test_the_rule_on_an_arms_taylor_forms_holds_its_extremes(seed, n, convention, per_kg):
     """lambda_max_upper and lambda_min_lower of M's Taylor form, sym_norm_upper of M_u's, vector_norm_upper
-    of G_u's and matrix_norm_upper of dG_u's, over random boxes at random vertices: at least (at most) the
-    float model's extreme over dense samples of the box (corners included) at that vertex's masses."""
+    of G_u's, matrix_norm_upper of dG_u's and c_u's stacked bound (`c_u_stacked_upper`, every direction at
+    once), over random boxes at random vertices: at least (at most) the float model's extreme over dense
+    samples of the box (corners included; random unit directions for c_u) at that vertex's masses."""
     rng, arm, enc = _arm(seed, n, convention, per_kg)
     N, K = 2, 48
     verts = rng.integers(0, enc.vertex_count, (N, 2))
@@ -251,9 +253,12 @@ def test_the_rule_on_an_arms_taylor_forms_holds_its_extremes(seed, n, convention
     for q_ in ("G_u", "dG_u"):
         lo, hi = _boxes(rng, N, len(enc.gravity_joints))
         forms[q_] = (lo, hi, enc.gravity_joints, enc.affine(q_, lo, hi, verts))
+    lo, hi = _boxes(rng, N, len(enc.inertial_joints))
+    forms["C_u"] = (lo, hi, enc.inertial_joints, None)
     bounds = {"M": (vr.lambda_max_upper(forms["M"][3]), vr.lambda_min_lower(forms["M"][3])),
               "M_u": vr.sym_norm_upper(forms["M_u"][3]), "G_u": vr.vector_norm_upper(forms["G_u"][3]),
-              "dG_u": vr.matrix_norm_upper(forms["dG_u"][3])}
+              "dG_u": vr.matrix_norm_upper(forms["dG_u"][3]),
+              "C_u": c_u_stacked_upper(enc)(lo, hi, None, verts)}  # c_u's evaluator, stacking included
     known = arm.theta_k
     for name, (lo, hi, cols, _) in forms.items():
         for i in range(N):
@@ -269,6 +274,12 @@ def test_the_rule_on_an_arms_taylor_forms_holds_its_extremes(seed, n, convention
                 if name == "M_u":
                     Mt = arm.M(q, th)
                     x, tol = np.linalg.norm(Mt - arm.M(q, known), 2, axis=(-2, -1)), 1e-10 * np.abs(Mt).max()
+                elif name == "C_u":  # ||Vm_u(q, v)|| at random unit directions v
+                    v = rng.normal(size=(K, arm.n))
+                    v /= np.linalg.norm(v, axis=1, keepdims=True)
+                    Vt = arm.Vm(q, v, th)
+                    x = np.linalg.norm(Vt - arm.Vm(q, v, np.broadcast_to(known, th.shape)), 2, axis=(-2, -1))
+                    tol = 1e-10 * np.abs(Vt).max()
                 elif name == "G_u":
                     Gt = arm.G(q, th)
                     x, tol = np.linalg.norm(Gt - arm.G(q, known), axis=-1), 1e-10 * np.abs(Gt).max()
@@ -354,3 +365,34 @@ def test_verified_bounds_of_an_interval_with_an_infinite_end_are_infinite():
     assert vector_norm_upper([ival.Interval(np.array([1.0]), np.array([np.inf]))])[0] == np.inf
     B = ival.Interval(np.array([[[1.0, 0.0], [0.0, 1.0]]]), np.array([[[1.0, 0.5], [0.5, 1.0]]]))
     assert lambda_bounds(B)[1][0] >= 1.5 and np.isfinite(norm_upper(B)[0])
+
+
+def test_c_u_s_stacked_bound_is_sharp_at_points_of_the_shipped_puma():
+    """On point boxes of the PUMA 560 (six joints, masses uncertain) c_u's stacked bound is at least the
+    float ``||[C_1 ... C_n]||`` at every parameter corner of its vertex and at most 10 % above the largest
+    (measured 0.7-3 %: what the mass symbols folded into the remainder cost): a bound too small or too loose
+    by more than that fails here, where dense samples over wide boxes could not tell."""
+    from certify.model import manipulator_for
+    from certify.spec import load_spec
+    from tests.model.spatial.test_intervals import PUMA
+
+    arm = manipulator_for(load_spec(PUMA).robot)
+    enc = arm.enclosures()
+    n, cols, box = arm.n, list(enc.inertial_joints), arm.box
+    rng = np.random.default_rng(5)
+    q = np.zeros((2, n))
+    q[:, cols] = rng.uniform(-1.5, 1.5, (2, len(cols)))
+    bound = c_u_stacked_upper(enc)(q[:, cols], q[:, cols], None)  # (2, V)
+    for i in range(2):
+        best = np.zeros(enc.vertex_count)
+        for _ in range(16):
+            corner = np.where(rng.random(box.size) < 0.5, box.lo, box.hi)
+            for v in range(enc.vertex_count):
+                th = corner.copy()
+                for b, part in enumerate(enc.vertices.enumerated):
+                    idx = arm.parts[part].mass
+                    th[idx] = box.hi[idx] if (v >> b) & 1 else box.lo[idx]
+                C = [arm.Vm(q[i], e, th) - arm.Vm(q[i], e, arm.theta_k) for e in np.eye(n)]
+                best[v] = max(best[v], np.linalg.norm(np.concatenate([c.T for c in C]), 2))
+        assert np.all(best <= bound[i] * (1 + 1e-12)), (bound[i], best)
+        assert np.all(bound[i] <= 1.10 * best), bound[i] / best

@@ -341,7 +341,7 @@ class IntervalArm:
 
     @property
     def affine_forms(self) -> bool:
-        """No first-order Taylor forms: the trigonometric forms (`tight_forms`) serve planar arms."""
+        """No Taylor forms: the trigonometric forms (`tight_forms`) serve planar arms."""
         return False
 
     def affine(self, quantity, qlo, qhi, vertices=None):

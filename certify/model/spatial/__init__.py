@@ -9,8 +9,8 @@
                   the sum of its parts
     pinocchio.py  the same arm in Pinocchio, built from the table (or the file) and the parts (the oracle)
     urdf.py       a URDF's actuated joints as a chain (Pinocchio's parser; other joints locked)
-    intervals.py  the interval face: the same dynamics in affine arithmetic over joint boxes, at parameter
-                  vertices, with first-order Taylor forms for the vertex rule (docs/spatial.md)
+    intervals.py  the interval face: the same dynamics in second-order affine arithmetic over joint boxes,
+                  at parameter vertices, with Taylor forms for the vertex rule (docs/spatial.md)
 """
 
 from __future__ import annotations

@@ -27,7 +27,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from certify.errors import SpecError
 from certify.model.spatial import from_spec
 from certify.model.spatial.intervals import SpatialEnclosures
 from certify.spec import load
@@ -337,15 +336,7 @@ def test_the_remainder_of_M_shrinks_like_the_box_squared(convention, n):
 
 @pytest.fixture(scope="module")
 def puma():
-    text = PUMA.read_text()
-    try:
-        spec = load.parse_spec(text, str(PUMA))
-    except SpecError as exc:  # a version that reads `kind: dh` in full and then refuses it
-        if "robot.kind" not in str(exc):
-            raise
-        with pytest.MonkeyPatch.context() as mp:
-            mp.setattr(load, "_robot", load._dh_robot)
-            spec = load.parse_spec(text, str(PUMA))
+    spec = load.parse_spec(PUMA.read_text(), str(PUMA))
     arm = from_spec(spec.robot)
     return spec, arm, SpatialEnclosures(arm)
 
