@@ -24,6 +24,28 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = sorted((ROOT / "problems").glob("*.yaml"))
 
 
+def _spatial(path: Path) -> bool:
+    """Whether a shipped problem is a spatial arm (`kind: dh` or `kind: urdf`)."""
+    import yaml
+
+    robot = yaml.safe_load(path.read_text()).get("robot") or {}
+    return robot.get("kind", "planar") != "planar"
+
+
+# The spatial problems' fast runs take minutes each (the six-joint PUMA 560: about 2 minutes of sampling on 2
+# cores, its campaign about 1): the checks that read a problem's fast run run them under `-m slow`, and the
+# spatial arms' own tests (tests/model/spatial, tests/bounds/test_vertex_rule.py) cover them in the default
+# suite. PLANAR: the problems the default suite runs fast.
+SPATIAL = frozenset(p.stem for p in PROBLEMS if _spatial(p))
+PLANAR = [p for p in PROBLEMS if p.stem not in SPATIAL]
+
+
+def by_problem() -> list:
+    """Every shipped problem's name as a pytest parameter, the spatial ones marked slow."""
+    return [pytest.param(p.stem, id=p.stem, marks=pytest.mark.slow) if p.stem in SPATIAL else p.stem
+            for p in PROBLEMS]
+
+
 def pytest_configure(config):
     """Under pytest-xdist, fix the run's id here so that this process (the controller) knows the folder in
     which the workers share their fast runs (`fast_outcome`), and removes it at the end."""
@@ -71,6 +93,6 @@ def fast_outcome(name: str):
         return outcome
 
 
-@pytest.fixture(params=[p.stem for p in PROBLEMS])
+@pytest.fixture(params=by_problem())
 def problem(request) -> str:
     return request.param

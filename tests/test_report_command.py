@@ -22,7 +22,7 @@ from certify import cli
 from certify.certificate import PLOT_DIGITS, SCHEMA, certificate, dumps
 from certify.report import html_data, load_certificate, render_html, render_markdown
 from certify.report.source import READABLE
-from tests.conftest import PROBLEMS, ROOT, fast_outcome
+from tests.conftest import PLANAR, PROBLEMS, ROOT, by_problem, fast_outcome
 
 REPORTS = [ROOT / "reports" / p.stem for p in PROBLEMS]
 COMMITTED = ROOT / "reports" / "planar2-payload" / "certificate.json"
@@ -110,7 +110,7 @@ def test_into_a_new_folder(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["report.html", "report.md"]
 
 
-@pytest.mark.parametrize("problem", [p.stem for p in PROBLEMS])
+@pytest.mark.parametrize("problem", by_problem())
 def test_the_live_run_draws_what_certify_report_draws(problem):
     """`certify SPEC` renders from the certificate dict; `certify report` from certificate.json read back:
     the same reports (here for the fast pipeline; the committed reports are the full one)."""
@@ -238,7 +238,7 @@ def test_the_shape_refuses_nothing_certify_writes(tmp_path):
     """The committed certificates (full runs with campaigns) and every fast one (no campaign) pass it."""
     for folder in REPORTS:
         load_certificate(folder / "certificate.json")
-    for p in PROBLEMS:
+    for p in PLANAR:  # a spatial problem's fast run: under -m slow (tests/conftest.py, SPATIAL)
         path = tmp_path / f"{p.stem}.json"
         path.write_text(dumps(certificate(fast_outcome(p.stem))))
         assert load_certificate(path)["simulation"]["runs"] == 0

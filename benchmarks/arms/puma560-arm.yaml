@@ -1,5 +1,5 @@
 # The PUMA 560's positioning arm (joints 1 to 3, standard DH) carrying its wrist and a payload of up to 2 kg:
-# benchmarks/arms/puma560-payload.yaml's first three rows and links (Corke & Armstrong-Helouvry 1994 as the
+# problems/puma560-payload.yaml's first three rows and links (Corke & Armstrong-Helouvry 1994 as the
 # Robotics Toolbox tabulates them; link 3's inertia made consistent there, see its header), with the wrist
 # (links 4-6: 0.82 + 0.34 + 0.09 = 1.25 kg) and the payload lumped into one rigid body at the wrist centre
 # (d4 = 0.4318 m along z3), 1.25 to 3.25 kg, inertia of a 10 cm cube per kg. Theorem 2 does not apply (the

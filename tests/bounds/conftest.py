@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import pytest
 
-from tests.conftest import PROBLEMS, fast_outcome
+from tests.conftest import by_problem, fast_outcome
 
 from .sampler import Problem
 
 
-@pytest.fixture(scope="session", params=[p.stem for p in PROBLEMS])
+@pytest.fixture(scope="session", params=by_problem())
 def outcome(request):
     """The `Outcome` of a fast run of one shipped problem (parametrized by problem name)."""
     return fast_outcome(request.param)

@@ -134,15 +134,14 @@ def test_inertia_derivative_against_rnea_derivatives(seed):
 
 
 def test_shipped_problems_against_pinocchio():
-    """The three shipped problems at their nominal parameters and at the vertices of their boxes."""
-    from pathlib import Path
-
+    """The shipped planar problems at their nominal parameters and at the vertices of their boxes (the
+    spatial ones: tests/model/test_contract.py, against their own Pinocchio models)."""
     from certify.model import manipulator_for
     from certify.spec import load_spec
+    from tests.conftest import PLANAR
 
-    root = Path(__file__).resolve().parents[3] / "problems"
     rng = np.random.default_rng(7)
-    paths = sorted(root.glob("*.yaml"))
+    paths = PLANAR
     assert paths
     for path in paths:
         arm = manipulator_for(load_spec(str(path)).robot)

@@ -44,8 +44,7 @@ from certify.spec.types import (
 TOL = 1e-10  # the float model's rounding, relative to the quantity's scale (the enclosures are exact)
 KEYS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 ROOT = Path(__file__).resolve().parents[3]
-PUMA = next((p for p in (ROOT / "problems" / "puma560-payload.yaml", ROOT / "benchmarks" / "arms" /
-                         "puma560-payload.yaml") if p.exists()), ROOT / "problems" / "puma560-payload.yaml")
+PUMA = ROOT / "problems" / "puma560-payload.yaml"
 seeds = st.integers(0, 2**32 - 1)
 conventions = st.sampled_from(["standard", "modified"])
 
@@ -344,7 +343,7 @@ def puma():
 @settings(max_examples=2, deadline=None)
 @given(seeds)
 def test_the_shipped_puma_enclosures_hold(puma, seed):
-    """The shipped puma560-payload.yaml (problems/, or benchmarks/arms/ where it moved; gravity -9.81,
+    """The shipped problems/puma560-payload.yaml (gravity -9.81,
     link masses +-5 %, a 0-2 kg payload per kilogram): every enclosure and Taylor form on random boxes inside
     the joint limits, at random vertices."""
     spec, arm, enc = puma

@@ -1,4 +1,4 @@
-"""The spatial arms in benchmarks/arms/ (puma560-payload, ur5-payload, `kind: dh`) hold the published numbers
+"""The DH arms problems/puma560-payload.yaml and benchmarks/arms/ur5-payload.yaml hold the published numbers
 they say they do.
 
 Both parse with every check of the loader (inertias consistent over their boxes, the trajectory inside the
@@ -24,15 +24,16 @@ import pytest
 from certify.model import manipulator_for
 from certify.spec import load
 
-PROBLEMS = Path(__file__).resolve().parents[3] / "benchmarks" / "arms"
-FILES = ("puma560-payload.yaml", "ur5-payload.yaml")
+ROOT = Path(__file__).resolve().parents[3]
+WHERE = {"puma560-payload.yaml": ROOT / "problems", "ur5-payload.yaml": ROOT / "benchmarks" / "arms"}
+FILES = tuple(WHERE)
 KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 DECIMALS = 1.5e-4  # numpy's assert_array_almost_equal(..., decimal=4), as the toolbox's tests compare
 
 
 def _spec(name: str, monkeypatch):
     """The full spec, as the loader reads it."""
-    path = PROBLEMS / name
+    path = WHERE[name] / name
     return load.parse_spec(path.read_text(), str(path))
 
 
