@@ -312,3 +312,64 @@ def test_a_reading_of_the_file_that_disagrees_with_pinocchios_is_caught(panda):
                   if link.name == "panda_link3" else link for link in robot.links)
     with pytest.raises(ValueError, match="panda_joint3.*differs from Pinocchio's reading"):
         manipulator_for(dataclasses.replace(robot, links=links))
+
+
+def _constants(path: Path, max_boxes: int):
+    """The sampled constants (a small budget) and the rigorous ones after ``max_boxes`` boxes of each
+    search, of the spec at path."""
+    from certify.bounds import operating_set
+    from certify.bounds.estimate import estimate_constants
+    from certify.bounds.rigorous import BBSettings, rigorous_constants
+    from certify.bounds.sampling import Budget
+    from certify.model import desired_trajectory
+    from certify.spec import load_spec
+
+    spec = load_spec(path)
+    arm = manipulator_for(spec.robot)
+    tr = desired_trajectory(spec.trajectory, spec.robot.n)
+    op = operating_set(spec.robot, tr)
+    sampled = estimate_constants(spec, arm, tr, op, budget=Budget(structured=10_000, random=2_000, polish=1,
+                                                                   max_vertices=256))
+    rigorous, _ = rigorous_constants(spec, arm, tr, op, sampled,
+                                     settings=BBSettings(max_boxes=max_boxes, workers=1))
+    return sampled, rigorous
+
+
+def test_a_dh_arm_and_its_urdf_give_the_same_constants(tmp_path):
+    """The same robot as a DH table and as a URDF (tilted joint axes, rotated inertial frames), with the same
+    uncertainty, limits, trajectory and rotor inertias, through the whole constants stage: the sampled
+    constants agree to rounding (the same points of the same box), the inertia bounds within 1 % of each
+    other (a different chain of float placements around the same exact robot; the Coriolis and gravity
+    searches, far from their tolerance after 200 boxes, split differently), and each description's bounds
+    hold the other's samples."""
+    dh_robot = copy.deepcopy(DH3)
+    for joint in dh_robot["joints"]:
+        joint["limits"] = [-3.0, 3.0]  # the URDF's
+    rest = {"trajectory": {"kind": "sinusoid", "amplitude": [0.5, 0.4, 0.6], "omega": [0.7, 0.9, 1.1],
+                           "offset": [0.0, 0.3, -0.2]},
+            "controller": {"alpha_range": [0.5, 5.0], "limits": {"kp_max": 500, "kv_max": 100}},
+            "initial_error": 0.02}
+    (tmp_path / "dh.yaml").write_text(yaml.safe_dump({"name": "dh3", "description": "DH", "robot": dh_robot,
+                                                      **rest}))
+    dh = manipulator_for(read_robot(dh_robot))
+    (tmp_path / "dh3.urdf").write_text(_dh_as_urdf(dh, dh.theta_k))
+    urdf_robot = {"kind": "urdf", "file": "dh3.urdf", "joints": ["j0", "j1", "j2"], "flange": "flange",
+                  "gravity": DH3["gravity"], "armature": [0.3, 0.2, 0.1],
+                  "uncertainty": {"links": {f"l{i}": {"mass": {"rel": 0.1}} for i in range(3)}},
+                  "payload": copy.deepcopy(DH3["payload"])}
+    (tmp_path / "urdf.yaml").write_text(yaml.safe_dump({"name": "dh3-urdf", "description": "URDF",
+                                                        "robot": urdf_robot, **rest}))
+    s_dh, r_dh = _constants(tmp_path / "dh.yaml", 200)
+    s_ur, r_ur = _constants(tmp_path / "urdf.yaml", 200)
+    names = ("m1", "m2", "m3", "c_u", "g_u", "L_g")
+    for name in names:
+        a, b = getattr(s_dh, name).sampled, getattr(s_ur, name).sampled
+        assert abs(a / b - 1) <= 1e-9, (name, a, b)
+        a, b = getattr(r_dh, name).bound, getattr(r_ur, name).bound
+        if name in ("m1", "m2", "m3"):  # searches near their tolerance; the others' paths part ways
+            assert abs(a / b - 1) <= 0.01, (name, a, b)
+        lower = name == "m1"
+        for rig, other in ((r_dh, s_ur), (r_ur, s_dh)):
+            bound, seen = getattr(rig, name).bound, getattr(other, name).sampled
+            assert (bound <= seen * (1 + 1e-9)) if lower else (bound >= seen * (1 - 1e-9)), (name, bound, seen)
+    assert s_dh.g_u.sampled > 0.1 and s_dh.c_u.sampled > 0.01  # the uncertainty matters: it can fail
