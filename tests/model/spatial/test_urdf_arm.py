@@ -371,5 +371,6 @@ def test_a_dh_arm_and_its_urdf_give_the_same_constants(tmp_path):
         lower = name == "m1"
         for rig, other in ((r_dh, s_ur), (r_ur, s_dh)):
             bound, seen = getattr(rig, name).bound, getattr(other, name).sampled
-            assert (bound <= seen * (1 + 1e-9)) if lower else (bound >= seen * (1 - 1e-9)), (name, bound, seen)
+            holds = bound <= seen * (1 + 1e-9) if lower else bound >= seen * (1 - 1e-9)
+            assert holds, (name, bound, seen)
     assert s_dh.g_u.sampled > 0.1 and s_dh.c_u.sampled > 0.01  # the uncertainty matters: it can fail
