@@ -37,15 +37,19 @@ import ival
 import numpy as np
 
 __all__ = ["AffineForm", "SecondOrder", "second_order", "constant", "from_interval", "einsum", "stack",
-           "concatenate", "joint_cos_sin"]
+           "concatenate", "joint_cos_sin", "round_up"]
 
 _U = 2.0**-53
 _GROW = 1.0 + 2.0**-40
 _TINY = 2.0**-1000
 
 
-def _up(e: np.ndarray) -> np.ndarray:
+def round_up(e: np.ndarray) -> np.ndarray:
+    """A float sum of nonnegative terms (a remainder) enlarged past its own roundings (module docstring)."""
     return e * _GROW + _TINY
+
+
+_up = round_up
 
 
 def _key(key) -> tuple:
@@ -506,8 +510,7 @@ def _joint_cos_sin2(q0: np.ndarray, r: np.ndarray, symbols: list[int | None], al
         a_c, a_s = co.c[:, j] * quarter, si.c[:, j] * quarter
         xc, xs = -si.c[:, j] * rj, co.c[:, j] * rj
         c_c, c_s = co.c[:, j] - a_c, si.c[:, j] - a_s
-        pos = sym >= alg.first_tracked
-        if not pos:
+        if not alg.first_tracked <= sym < alg.linear:
             raise ValueError("a joint's symbol must be one of the algebra's tracked symbols")
         slot = alg.slot(sym, sym)
         # what C, S's own radii, the roundings (a few per coefficient) and the cubic term add

@@ -179,3 +179,12 @@ def test_a_form_of_another_size_is_refused():
     b = AffineForm(np.ones(2), np.ones((3, 2)), np.zeros(2))
     with A.second_order(alg), pytest.raises(ValueError, match="second-order"):
         a * b
+
+
+@pytest.mark.parametrize("sym", [0, 3])
+def test_a_joint_on_an_untracked_or_missing_symbol_is_refused(sym):
+    """A joint's quadratic term needs its own pair slot: a symbol before the tracked ones (0 of SecondOrder(3,
+    2)) or past the linear ones (3, which would land in a pair's slot) is refused."""
+    alg = SecondOrder(3, 2)
+    with A.second_order(alg), pytest.raises(ValueError, match="tracked symbols"):
+        A.joint_cos_sin(np.zeros((1, 1)), np.full((1, 1), 0.1), [sym], alg.linear)

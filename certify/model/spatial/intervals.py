@@ -41,7 +41,7 @@ import ival
 import numpy as np
 
 from .. import affine as A
-from ..affine import AffineForm, constant
+from ..affine import AffineForm, constant, round_up
 from ..interval import enclose
 from .layout import Part
 
@@ -677,7 +677,7 @@ class SpatialEnclosures:
             # and cost 8x: 2^8 corners instead of 2^5)
             k = self.vertices.symbols
             m, j, q = X[:k], X[k:alg.linear], X[alg.linear:]
-            e = (e + np.sum(np.abs(m), axis=0) + np.sum(np.abs(q), axis=0)) * (1 + 2.0**-40) + 2.0**-1000
+            e = round_up(e + np.sum(np.abs(m), axis=0) + np.sum(np.abs(q), axis=0))
             return Taylor(center=np.asarray(c), slopes=np.moveaxis(np.asarray(j), 0, 2),
                           remainder=np.asarray(e))
 
