@@ -275,16 +275,15 @@ def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | 
     qd0 = traj.qd(0.0)[0] - (S0 - a * E0)
     cap = work_cap(duration) if cap is None else cap
     t, X, status, used, t_end, message = _integrate(rhs, np.concatenate([q0, qd0]), duration, samples, cap)
-    E = np.empty((len(t), n))
-    S = np.empty((len(t), n))
-    V = np.empty(len(t))
-    torque = np.empty((len(t), n))
-    for k in range(len(t)):
-        q, _qd, T, _, e, s = forces(t[k], X[k])
-        M = pin.crba(plant.model, plant.data, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        E[k], S[k], torque[k] = e, s, T
-        V[k] = 0.5 * s @ M @ s + 0.5 * e @ Kp @ e  # (15), with the true inertia
+    # the samples' errors and torques in one batched evaluation (the right-hand side's arithmetic, row by row)
+    Q, Qd = X[:, :n], X[:, n:]
+    q_d, v_d, a_d = traj.q(t), traj.qd(t), traj.qdd(t)
+    torque = control_torque(arm, a, Kp, Kv, Q, Qd, q_d, v_d, a_d, offset)
+    E = q_d - Q
+    S = (v_d - Qd) + a * E
+    M = np.stack([np.array(pin.crba(plant.model, plant.data, q)) for q in Q])  # the true inertia
+    M = np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2)
+    V = np.array([0.5 * s @ m @ s + 0.5 * e @ Kp @ e for s, m, e in zip(S, M, E, strict=True)])  # (15)
     level = max(V[0], bounds.lambda_U * bounds.r1**2)
     res = RunResult(run, t, E, S, V, torque, X[:, :n], math.sqrt(level / bounds.lambda_L), level, (), status,
                     used, cap, t_end, message)

@@ -112,6 +112,32 @@ def test_the_plant_is_independent_and_agrees_with_the_model():
     assert np.allclose(plant.qdd(q, qd, T, np.zeros(3)), ours, rtol=1e-9, atol=1e-9)
 
 
+def test_each_sample_holds_the_controllers_torque_and_the_energy_at_its_own_state(slotine_campaign):
+    """simulate() evaluates its samples in one batch; every row must be what controller (14) and V of (15),
+    with Pinocchio's inertia, give at that sample's state alone (a shifted or mis-broadcast row fails)."""
+    import pinocchio as pin
+
+    from certify.model.controller import control_torque
+    from certify.simulation.plant import TruePlant
+
+    out, c = slotine_campaign
+    b, traj, arm = c.bounds, out.trajectory, out.arm
+    for r in c.runs[:: max(len(c.runs) // 4, 1)]:
+        plant = TruePlant(arm, r.spec.theta)
+        for k in np.linspace(0, len(r.t) - 1, 7).astype(int):
+            t, q = r.t[k], r.q[k]
+            q_d, v_d, a_d = traj.q(t)[0], traj.qd(t)[0], traj.qdd(t)[0]
+            E = q_d - q
+            qd = v_d - (r.S[k] - b.alpha * E)
+            assert np.allclose(r.E[k], E, rtol=0, atol=1e-15)
+            T = control_torque(arm, b.alpha, b.Kp, b.Kv, q, qd, q_d, v_d, a_d)
+            assert np.allclose(r.torque[k], T, rtol=1e-12, atol=1e-9)
+            M = pin.crba(plant.model, plant.data, q)
+            M = np.triu(M) + np.triu(M, 1).T
+            V = 0.5 * r.S[k] @ M @ r.S[k] + 0.5 * E @ b.Kp @ E
+            assert np.isclose(r.V[k], V, rtol=1e-12, atol=0)
+
+
 def test_recording_reads_back(tmp_path, slotine_campaign):
     import rerun as rr
 
