@@ -1074,8 +1074,10 @@ def _pinocchio_reads(text: str, file: str, path: str) -> None:
 
 
 def _urdf_robot(node: Any, path: str) -> tuple[UrdfRobot, tuple[Interval, ...]]:
-    """A URDF arm and its exact joint limits (the file's); its file is read from `_DIRECTORY`."""
-    keys = ("kind", "file", "flange", "joints", "gravity", "armature", "uncertainty", "payload", "friction")
+    """A URDF arm and its exact joint limits (the file's, or the narrower ``joint_limits`` the spec gives);
+    its file is read from `_DIRECTORY`."""
+    keys = ("kind", "file", "flange", "joints", "joint_limits", "gravity", "armature", "uncertainty",
+            "payload", "friction")
     m = _mapping(node, path, keys)
     file_path = _key(path, "file")
     file, data = _urdf_bytes(_required(m, "file", path), file_path, _DIRECTORY.get())
@@ -1094,6 +1096,15 @@ def _urdf_robot(node: Any, path: str) -> tuple[UrdfRobot, tuple[Interval, ...]]:
             raise _Invalid(f"{joints_path}[{i}]", "expected a joint name of the URDF", j)
     carrier, limits = _actuated(tree, names, file, path)
     n = len(names)
+    narrowed = _optional(m, "joint_limits", path, _per_joint(n, _limit_pair), None)
+    if narrowed is not None:  # a working range (a safety configuration's), inside the file's limits
+        for i, ((lo, hi), (low, high)) in enumerate(zip(narrowed, limits, strict=True)):
+            if lo < low or hi > high:
+                raise _Invalid(f"{_key(path, 'joint_limits')}[{i}]",
+                               f"[{float(lo):g}, {float(hi):g}] reaches beyond the limits of joint "
+                               f"'{names[i]}' in {file}, [{float(low):g}, {float(high):g}]: joint_limits "
+                               "narrows the file's range, never widens it")
+        limits = narrowed
     flange = m.get("flange")
     if flange is None:
         flange = tree.joints[names[-1]].child

@@ -182,6 +182,12 @@ INVALID = [
     ("uncertainty.links.panda_link7.inertia", {}, f"{L7}.inertia", "expected {rel: ...}"),
     ("uncertainty.links", {"panda_hand": {"inertia": {"rel": 0.05}}}, "robot.uncertainty.links.panda_hand"
      ".inertia", "physically inconsistent inertia at xx = 0.00095, yy = 0.002625, zz = 0.001615"),
+    ("joint_limits", [[-1, 1]] * 6, "robot.joint_limits", "expected 7 entries"),
+    ("joint_limits", [[-1, 1]] * 3 + [[-3.0, 0.0]] + [[-1, 1]] * 3, "robot.joint_limits[3]",
+     "[-3, 0] reaches beyond the limits of joint 'panda_joint4' in "),
+    ("joint_limits", [[-1, 1]] * 3 + [[-2.0, 0.0]] + [[-1, 1]] * 3, "robot.joint_limits[3]",
+     "panda.urdf, [-3.0718, -0.0698]: joint_limits narrows the file's range, never widens it"),
+    ("joint_limits", [[0.5, -0.5]] + [[-1, 1]] * 6, "robot.joint_limits[0]", "expected"),
     ("uncertainty.links", {"panda_link2": {"inertia": {"xx": [0.0, 0.1]}}},
      "robot.uncertainty.links.panda_link2.inertia", "physically inconsistent inertia at xx = 0"),
 ]
@@ -297,6 +303,20 @@ def test_the_trajectory_is_checked_against_the_files_limits(folder):
         mp.setattr(load, "_robot", read_then_go_on)
         info = _refused(ROBOT, folder, outside)
     assert info.path == "trajectory" and "joint 4 leaves" in info.message
+
+
+def test_joint_limits_narrow_the_files_and_the_trajectory_is_checked_against_them(folder):
+    """A working range (a safety configuration's) inside the file's limits is the box the bounds cover."""
+    narrow = [[-0.5, 0.5]] * 7
+    narrow[3] = [-2.0, -1.0]
+    narrow[5] = [1.0, 2.0]
+    robot = _read(_set(ROBOT, "joint_limits", narrow), folder)
+    assert robot.joint_limits[3] == (-2.0, -1.0) and robot.joint_limits[3][1].exact == Fraction(-1)
+    assert robot.joint_limits[0] == (-0.5, 0.5)
+    wide = copy.deepcopy(TRAJECTORY)
+    wide["amplitude"][0] = 0.6  # inside the file's [-2.8973, 2.8973], outside the working range
+    info = _refused(_set(ROBOT, "joint_limits", narrow), folder, wide)
+    assert info.path == "trajectory" and "joint 1 leaves robot.joint_limits[0] = [-0.5, 0.5]" in info.message
 
 
 def test_an_invalid_urdf_spec_exits_2_naming_the_key_path(folder, capsys):
