@@ -200,10 +200,22 @@ def test_every_key_of_the_ranges_is_drawn():
             assert id(obj) in used, f"ranges.{name} is not drawn by this test"
 
 
+@pytest.fixture
+def capped_runs(monkeypatch):
+    """Each run of the default suite's examples stops after at most 20,000 right-hand sides (the cap of a run
+    of 0 s): a drawn duration of 600 s or a stiff drawn frequency then costs what a short run does, and the
+    stages still take what the run leaves (an unfinished run, a verdict that says so). The deep variant
+    keeps the real caps."""
+    import certify.simulation.campaign as campaign
+
+    real = campaign.work_cap
+    monkeypatch.setattr(campaign, "work_cap", lambda duration: min(real(duration), campaign.WORK_BASE))
+
+
 @settings(max_examples=10, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(case=_case())
-def test_accepted_values_never_break_a_later_stage(case, short_campaigns):
+def test_accepted_values_never_break_a_later_stage(case, short_campaigns, capped_runs):
     key, value, spec = case
     _downstream(spec)
 
