@@ -167,10 +167,12 @@ def random_robot(rng: np.random.Generator, n: int | None = None, p: float = 0.5)
 def random_manipulator(seed: int, max_vertices: int = 64) -> Manipulator:
     """A random planar arm through the factory, as the pipeline builds one (the contract tests' input):
     ``1 + seed % 4`` links; every third seed with exact lengths (so the tight forms exist when n > 1);
-    redrawn until its parameter vertex set is at most ``max_vertices``."""
+    redrawn until its parameter vertex set is at most ``max_vertices`` (four links draw each number uncertain
+    with probability 0.35 rather than 0.5: at 0.5 one seed took 21 draws, 8 s of vertex sets, to find one)."""
     rng = np.random.default_rng(7000 + seed)
+    n = 1 + seed % 4
     while True:
-        robot = random_robot(rng, 1 + seed % 4)
+        robot = random_robot(rng, n, 0.35 if n == 4 else 0.5)
         if seed % 3 == 0:
             robot = replace(robot, links=tuple(replace(link, length=Uncertain.exact(link.length.nominal))
                                                for link in robot.links))
