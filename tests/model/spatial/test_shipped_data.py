@@ -1,5 +1,5 @@
-"""The DH arms problems/puma560-payload.yaml and benchmarks/arms/ur5-payload.yaml hold the published numbers
-they say they do.
+"""The DH arms problems/puma560-payload.yaml and problems/ur5-payload.yaml hold the published numbers they say
+they do.
 
 Both parse with every check of the loader (inertias consistent over their boxes, the trajectory inside the
 joint limits), have 6 joints, and their nominal M is symmetric positive definite with its smallest eigenvalue
@@ -14,6 +14,7 @@ decimals), an implementation independent of `certify.model.spatial`.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from math import pi
 from pathlib import Path
@@ -25,7 +26,7 @@ from certify.model import manipulator_for
 from certify.spec import load
 
 ROOT = Path(__file__).resolve().parents[3]
-WHERE = {"puma560-payload.yaml": ROOT / "problems", "ur5-payload.yaml": ROOT / "benchmarks" / "arms"}
+WHERE = {"puma560-payload.yaml": ROOT / "problems", "ur5-payload.yaml": ROOT / "problems"}
 FILES = tuple(WHERE)
 KEYS = ("xx", "yy", "zz", "xy", "xz", "yz")
 DECIMALS = 1.5e-4  # numpy's assert_array_almost_equal(..., decimal=4), as the toolbox's tests compare
@@ -213,3 +214,23 @@ def test_the_ur5_matches_the_toolbox_on_its_own_numbers(monkeypatch):
     _close(arm.G(np.zeros(6), th), UR5_G_QZ, "G(qz)")
     _close(arm.G(UR5_HOME, th), UR5_G_HOME, "G(home)")
     _close(arm.M(UR5_HOME, th), UR5_M_HOME, "M(home)")
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_the_full_range_benchmark_is_the_shipped_arm_with_the_arms_own_limits(name):
+    """benchmarks/arms/NAME-full-range.yaml measures the shipped problems/NAME-payload.yaml over the arm's own
+    joint ranges: the same robot but for its limits, the same trajectory."""
+    shipped = load.load_spec(ROOT / "problems" / f"{name}-payload.yaml")
+    full = load.load_spec(ROOT / "benchmarks" / "arms" / f"{name}-full-range.yaml")
+    assert shipped.trajectory == full.trajectory
+    box = np.array(shipped.robot.joint_limits, float)
+    wide = np.array(full.robot.joint_limits, float)
+    assert np.all(wide[:, 0] <= box[:, 0]) and np.all(box[:, 1] <= wide[:, 1])
+    assert not np.array_equal(box, wide)
+    if name == "ur5":  # DH: the limits are in the rows
+        strip = lambda r: dataclasses.replace(  # noqa: E731
+            r, joints=tuple(dataclasses.replace(j, limits=None) for j in r.joints), joint_limits=None)
+    else:  # URDF: the spec narrows the file's limits (the same file, reached from another folder)
+        assert Path(shipped.robot.file).resolve() == Path(full.robot.file).resolve()
+        strip = lambda r: dataclasses.replace(r, joint_limits=None, file="")  # noqa: E731
+    assert strip(shipped.robot) == strip(full.robot)

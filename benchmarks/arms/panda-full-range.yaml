@@ -1,3 +1,7 @@
+# BENCHMARK: problems/panda-payload.yaml over the arm's full joint ranges (its constants over nearly whole
+# turns of the joints are far from their sampled values; docs/spatial.md). The robot and its
+# trajectory are the shipped problem's (tests/model/spatial/test_shipped_data.py holds them equal).
+#
 # Franka Emika Panda carrying a payload of up to 3 kg, from its URDF. Theorem 2 may apply (no Coulomb friction).
 # Units: SI (m, kg, kg m^2, s, rad, N m, N m s/rad).
 #
@@ -11,7 +15,7 @@
 # Payload: a rigid 10 cm cube (inertia per kg a^2/6 = 0.00167 m^2) of 0 to 3 kg, its centre 5 cm along the
 # flange's z axis. The trajectory swings about Franka's "ready" pose q = [0, -pi/4, 0, -3pi/4, 0, pi/2, pi/4],
 # well inside every joint's limits.
-name: panda-payload
+name: panda-full-range
 description: Franka Emika Panda (franka_description URDF, rotor inertia 0.1 kg m^2 per joint) with a 0-3 kg payload at the flange
 robot:
   kind: urdf

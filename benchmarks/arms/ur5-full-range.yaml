@@ -1,10 +1,6 @@
-# EXPERIMENT, not a robot: benchmarks/arms/ur5-payload.yaml with every joint's limits narrowed to the
-# trajectory's range +-0.3 rad (offset -+ (amplitude + 0.3)), the UR5's real limits being +-2 pi (the elbow
-# +-pi). It stands in for local constants on the certified tube (MATH.md 8.6): the theorems prove ||E|| < 0.3
-# (the radius from the trajectory to these limits), so the state never leaves this box and constants taken
-# over it are sound for this motion; but the spec states limits the robot does not have, so it is a
-# measurement of what such constants would give, never a shipped problem. Measured (docs/spatial.md):
-# certified in 577 s on 2 cores, c_u within 11.6 % of its sampled value, every other constant within 7.2 %.
+# BENCHMARK: problems/ur5-payload.yaml over the arm's full joint ranges and with lower gain caps (not
+# certified: its constants over whole turns of the joints are far from their sampled values; docs/spatial.md). The robot and its
+# trajectory are the shipped problem's (tests/model/spatial/test_shipped_data.py holds them equal).
 #
 # Universal Robots UR5 (CB3) carrying a payload of up to 5 kg, its rated payload, standard DH. Theorem 2
 # may apply (no Coulomb friction). Units: SI (m, kg, kg m^2, s, rad, N m, N m s/rad).
@@ -34,19 +30,19 @@
 # Payload: a rigid 10 cm cube (inertia per kg a^2/6 = 0.00167 m^2) of 0 to 5 kg, its centre 5 cm out from the
 # tool flange (frame 6). The trajectory swings about an elbow-up pose with the tool down, away from the
 # elbow (q3 = 0, pi), wrist (q5 = 0, pi) and shoulder singularities.
-name: ur5-tube
-description: 'EXPERIMENT: the UR5 of ur5-payload.yaml with its joint limits narrowed to the trajectory +-0.3 rad (local constants on the tube, MATH.md 8.6)'
+name: ur5-full-range
+description: UR5 (Universal Robots' published kinematics, masses and centres of mass; cylinder inertias; assumed rotor inertias) with a 0-5 kg payload
 robot:
   kind: dh
   convention: standard
   gravity: [0, 0, -9.81]
   joints:
-  - {a: 0.0, d: 0.089159, alpha: 1.5707963267948966, limits: [-0.800000, 0.800000], armature: 0.3}
-  - {a: -0.425, d: 0.0, alpha: 0.0, limits: [-1.600000, -0.400000], armature: 0.3}
-  - {a: -0.39225, d: 0.0, alpha: 0.0, limits: [0.800000, 2.200000], armature: 0.3}
-  - {a: 0.0, d: 0.10915, alpha: 1.5707963267948966, limits: [-2.700000, -1.300000], armature: 0.05}
-  - {a: 0.0, d: 0.09465, alpha: -1.5707963267948966, limits: [-2.170796, -0.970796], armature: 0.05}
-  - {a: 0.0, d: 0.0823, alpha: 0.0, limits: [-0.800000, 0.800000], armature: 0.05}
+  - {a: 0.0, d: 0.089159, alpha: 1.5707963267948966, limits: [-6.283185, 6.283185], armature: 0.3}
+  - {a: -0.425, d: 0.0, alpha: 0.0, limits: [-6.283185, 6.283185], armature: 0.3}
+  - {a: -0.39225, d: 0.0, alpha: 0.0, limits: [-3.141592, 3.141592], armature: 0.3}
+  - {a: 0.0, d: 0.10915, alpha: 1.5707963267948966, limits: [-6.283185, 6.283185], armature: 0.05}
+  - {a: 0.0, d: 0.09465, alpha: -1.5707963267948966, limits: [-6.283185, 6.283185], armature: 0.05}
+  - {a: 0.0, d: 0.0823, alpha: 0.0, limits: [-6.283185, 6.283185], armature: 0.05}
   links:
   - mass: {nominal: 3.7, rel: 0.05}
     com: [0, -0.02561, 0.00193]
