@@ -2,7 +2,7 @@
 
 The quick checks (every run): each shipped problem has its reports; they were made from the spec as it is
 now (sha256); report.md is what the current renderer makes of the committed certificate.json. The full
-check (marked slow: it reruns every problem, about 20 minutes) regenerates into a temporary folder and
+check (marked slow: it reruns every problem, about 65 minutes) regenerates into a temporary folder and
 compares all three files, with timings and versions scrubbed: the snapshot test of both report formats.
 """
 
