@@ -255,12 +255,17 @@ def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | 
         offset = plant.gravity(traj.goal) - arm.G(traj.goal, arm.theta_k)
     eps = 1e-2  # smoothing of sign(S): adversarial where |S| > 0.02, and not needlessly stiff
 
+    def tracking(t, q, qd):
+        """Controller (14)'s torque, E and S at one time and state (q (n,)) or at many (t (T,), q (T, n))."""
+        q_d, v_d, a_d = traj.q(t), traj.qd(t), traj.qdd(t)
+        if q.ndim == 1:
+            q_d, v_d, a_d = q_d[0], v_d[0], a_d[0]
+        E = q_d - q
+        return control_torque(arm, a, Kp, Kv, q, qd, q_d, v_d, a_d, offset), E, (v_d - qd) + a * E
+
     def forces(t, x):
         q, qd = x[:n], x[n:]
-        q_d, v_d, a_d = traj.q(t)[0], traj.qd(t)[0], traj.qdd(t)[0]
-        T = control_torque(arm, a, Kp, Kv, q, qd, q_d, v_d, a_d, offset)
-        E, Edot = q_d - q, v_d - qd
-        S = Edot + a * E
+        T, E, S = tracking(t, q, qd)
         extra = np.zeros(n)
         if run.adversarial:  # S' F as large as the bounds allow (smoothed sign)
             extra = coulomb * np.tanh(S / eps) + disturbance * S / np.sqrt(S @ S + eps * eps)
@@ -275,12 +280,8 @@ def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | 
     qd0 = traj.qd(0.0)[0] - (S0 - a * E0)
     cap = work_cap(duration) if cap is None else cap
     t, X, status, used, t_end, message = _integrate(rhs, np.concatenate([q0, qd0]), duration, samples, cap)
-    # the samples' errors and torques in one batched evaluation (the right-hand side's arithmetic, row by row)
-    Q, Qd = X[:, :n], X[:, n:]
-    q_d, v_d, a_d = traj.q(t), traj.qd(t), traj.qdd(t)
-    torque = control_torque(arm, a, Kp, Kv, Q, Qd, q_d, v_d, a_d, offset)
-    E = q_d - Q
-    S = (v_d - Qd) + a * E
+    Q = X[:, :n]
+    torque, E, S = tracking(t, Q, X[:, n:])  # every sample in one batch: the right-hand side's rows
     M = np.stack([np.array(pin.crba(plant.model, plant.data, q)) for q in Q])  # the true inertia
     M = np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2)
     V = np.array([0.5 * s @ m @ s + 0.5 * e @ Kp @ e for s, m, e in zip(S, M, E, strict=True)])  # (15)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -147,3 +148,23 @@ def test_certificate_json_has_every_field(problem):
     for k in ("method", "alpha", "Kp", "Kv", "xi1", "ultimate_bound_E", "region_of_attraction_y"):
         assert k in cert["baseline"]
     assert np.asarray(cert["controller"]["Kp"]).shape == (fast_outcome(problem).spec.robot.n,) * 2
+
+
+def test_every_committed_certificate_keeps_the_arm_inside_its_joint_box():
+    """The shipped reports' claim that a certified motion never reaches its joint limits (the UR5's and the
+    Panda's working ranges): the certified level of V* gives ||E|| <= sqrt(2 level / lambda_min(Kp)), below
+    the distance from the trajectory to the limits."""
+    import json
+
+    seen = 0
+    for cert_file in sorted((Path(__file__).resolve().parents[2] / "reports").glob("*/certificate.json")):
+        cert = json.loads(cert_file.read_text())
+        radius = cert["operating_set"]["joint_limit_radius_E"]
+        t1 = cert["theorem1"]
+        if cert["verdict"] != "certified" or radius is None:
+            continue
+        kp_min = float(np.linalg.eigvalsh(np.array(cert["controller"]["Kp"], float))[0])
+        assert t1["level"] < t1["level_max"] <= 0.5 * kp_min * radius**2 * (1 + 1e-12), cert_file
+        assert math.sqrt(2.0 * t1["level"] / kp_min) < radius, cert_file
+        seen += 1
+    assert seen >= 3  # planar3, the PUMA 560, the UR5, the Panda: problems with joint limits

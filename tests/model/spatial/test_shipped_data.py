@@ -227,10 +227,16 @@ def test_the_full_range_benchmark_is_the_shipped_arm_with_the_arms_own_limits(na
     wide = np.array(full.robot.joint_limits, float)
     assert np.all(wide[:, 0] <= box[:, 0]) and np.all(box[:, 1] <= wide[:, 1])
     assert not np.array_equal(box, wide)
-    if name == "ur5":  # DH: the limits are in the rows
-        strip = lambda r: dataclasses.replace(  # noqa: E731
-            r, joints=tuple(dataclasses.replace(j, limits=None) for j in r.joints), joint_limits=None)
-    else:  # URDF: the spec narrows the file's limits (the same file, reached from another folder)
+    if name == "panda":  # the same file, reached from another folder
         assert Path(shipped.robot.file).resolve() == Path(full.robot.file).resolve()
-        strip = lambda r: dataclasses.replace(r, joint_limits=None, file="")  # noqa: E731
-    assert strip(shipped.robot) == strip(full.robot)
+    assert _without_limits(shipped.robot) == _without_limits(full.robot)
+
+
+def _without_limits(robot):
+    """The robot with its joint limits (a DH arm's rows' too) and its file's path left out."""
+    if robot.kind == "dh":
+        rows = tuple(dataclasses.replace(j, limits=None) for j in robot.joints)
+        robot = dataclasses.replace(robot, joints=rows)
+    else:
+        robot = dataclasses.replace(robot, file="")
+    return dataclasses.replace(robot, joint_limits=None)
