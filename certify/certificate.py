@@ -27,10 +27,11 @@ import numpy as np
 from . import __version__
 from .bounds.constants import Bound
 from .pipeline import Outcome
+from .spec.types import DHRobot, PlanarRobot, Uncertain, UrdfRobot
 from .synthesis import Design
 from .theorems import Theorem2
 
-__all__ = ["PLOT_DIGITS", "SCHEMA", "certificate", "dumps", "finite", "plots"]
+__all__ = ["PLOT_DIGITS", "SCHEMA", "certificate", "dumps", "finite", "plots", "robot"]
 
 SCHEMA = "certify/certificate/v1"
 
@@ -80,6 +81,58 @@ def _num(x: Any) -> Any:
     if isinstance(x, (int, float, np.floating, np.integer)):
         return finite(float(x))
     return x
+
+
+def _value(u: Uncertain) -> Any:
+    """A spec number as the "robot" section writes it: a plain number when exact, else its nominal and
+    range (as "operating_set" writes a parameter)."""
+    if u.is_exact:
+        return _num(u.nominal)
+    return {"nominal": _num(u.nominal), "lo": _num(u.lo), "hi": _num(u.hi)}
+
+
+def _sum(parts: list[Uncertain]) -> Any:
+    """The sum of spec numbers, as `_value` writes one (a body's mass from its links' for the report)."""
+    if all(u.is_exact for u in parts):
+        return _num(sum(u.nominal for u in parts))
+    return {k: _num(sum(getattr(u, k) for u in parts)) for k in ("nominal", "lo", "hi")}
+
+
+def _limits(lim: Any) -> Any:
+    """A joint's limits, or null where it has none (or an end is not finite)."""
+    if lim is None or not all(math.isfinite(x) for x in lim):
+        return None
+    return [_num(lim[0]), _num(lim[1])]
+
+
+def robot(r: PlanarRobot | DHRobot | UrdfRobot) -> dict:
+    """The "robot" section: what the spec describes, joint by joint from base to tip (the report's chain
+    table). Each kind has its own row keys; an uncertain number is written with its nominal and range,
+    joint limits in rad (null where there are none), masses in kg, rotor inertias in kg m^2."""
+    n = r.n
+    limits = getattr(r, "joint_limits", None) or [None] * n
+    payload = None if r.payload is None else {"mass": _value(r.payload.mass)}
+    if r.kind == "planar":
+        return {"kind": "planar", "joints": n, "gravity": _value(r.gravity), "payload": payload,
+                "chain": [{"joint": i + 1, "length": _value(link.length), "mass": _value(link.mass),
+                           "com": _value(link.com_x), "com_left": _value(link.com_y),
+                           "inertia": _value(link.inertia),
+                           "limits": _limits(limits[i])}
+                          for i, link in enumerate(r.links)]}
+    gravity = [_num(g) for g in r.gravity]
+    if r.kind == "dh":
+        return {"kind": "dh", "joints": n, "convention": r.convention, "gravity": gravity, "payload": payload,
+                "chain": [{"joint": i + 1, "a": _num(j.a), "d": _num(j.d), "alpha": _num(j.alpha),
+                           "offset": _num(j.offset), "limits": _limits(j.limits),
+                           "mass": _value(b.mass), "rotor_inertia": _value(j.armature)}
+                          for i, (j, b) in enumerate(zip(r.joints, r.links, strict=True))]}
+    carried = [[link for link in r.links if link.body == i] for i in range(n)]
+    return {"kind": "urdf", "joints": n, "file": r.file, "sha256": r.sha256, "flange": r.flange,
+            "gravity": gravity, "payload": payload,
+            "chain": [{"joint": name, "links": [link.name for link in carried[i]],
+                       "mass": _sum([link.mass for link in carried[i]]),
+                       "rotor_inertia": _value(r.armature[i]), "limits": _limits(limits[i])}
+                      for i, name in enumerate(r.joints)]}
 
 
 def _matrix(K: np.ndarray) -> list[list[float]]:
@@ -223,6 +276,7 @@ def certificate(out: Outcome, command: str = "") -> dict:
         "initial_error": spec.initial_error,
         "controller": controller,
         "constants": constants,
+        "robot": robot(spec.robot),
         "operating_set": {
             "joint_box": [[_num(lo), _num(hi)] for lo, hi in np.asarray(_joint_box(out))],
             "joint_limit_radius_E": _num(c.radius),

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import re
 
+import pytest
+
 from certify.certificate import certificate
 from certify.report import render_markdown
 from tests.conftest import fast_outcome
@@ -85,3 +87,87 @@ def test_summary_and_theorem2_conditions():
     s = render_summary(cert)
     assert s.startswith("**certify planar3-coulomb: ESTIMATED") and "requirement tracking_error" in s
     assert len(s.splitlines()) < 15
+
+
+def _spec_robot(name: str) -> dict:
+    from certify.certificate import robot
+    from certify.spec import load_spec
+    from tests.conftest import ROOT
+
+    return robot(load_spec(ROOT / "problems" / f"{name}.yaml").robot)
+
+
+def test_the_robot_section_is_the_dh_table_as_written():
+    """Each row of the shipped PUMA 560's table, read from the YAML itself (the oracle), is a row of the
+    report's chain table: a, d, alpha, limits and rotor inertia as written, the mass with its +-5 % range."""
+    import yaml
+
+    from tests.conftest import ROOT
+
+    written = yaml.safe_load((ROOT / "problems" / "puma560-payload.yaml").read_text())["robot"]
+    r = _spec_robot("puma560-payload")
+    assert (r["kind"], r["convention"], r["joints"], r["gravity"]) == ("dh", "standard", 6, [0, 0, -9.81])
+    rows = zip(r["chain"], written["joints"], written["links"], strict=True)
+    for i, (row_, joint, link) in enumerate(rows):
+        assert row_["joint"] == i + 1
+        assert [row_[k] for k in ("a", "d", "alpha", "limits", "rotor_inertia")] == [
+            joint["a"], joint["d"], joint["alpha"], joint["limits"], joint["armature"]]
+        m, w = row_["mass"], link["mass"]
+        if isinstance(w, dict):  # {nominal, rel: 0.05}
+            assert (m["nominal"], m["lo"], m["hi"]) == pytest.approx((w["nominal"], 0.95 * w["nominal"],
+                                                                      1.05 * w["nominal"]), rel=1e-15)
+        else:
+            assert m == w
+    cert = certificate(fast_outcome("planar2-payload"))
+    cert["robot"] = r
+    md = render_markdown(cert)
+    table = md.split("## Robot", 1)[1].split("\n## ", 1)[0]
+    assert "from a DH table (standard convention)" in table and "a payload of 1 in [0, 2] kg" in table
+    assert "| 2 | 0.4318 | 0 | 0 | 0 | [-0.785398, 3.92699] | 17.4 in [16.53, 18.27] | 2.32482 |" in table
+    assert len([line for line in table.splitlines() if line.startswith("| ")]) == 2 + 6
+    html = _html("planar2-payload", robot=r)
+    start = html.index('class="chain"')
+    assert html.count("<tr>", start, html.index("</table>", start)) == 1 + 6
+
+
+def test_the_robot_section_of_a_urdf_names_its_joints_and_the_links_they_carry():
+    """The Panda from its file: each joint carries the links the file fixes to it, and their masses add up
+    (the oracle: the file's <inertial> masses, read with ElementTree)."""
+    import xml.etree.ElementTree as ET
+
+    from tests.conftest import ROOT
+
+    tree = ET.parse(ROOT / "problems" / "robots" / "panda.urdf").getroot()
+    mass = {link.get("name"): float(m.get("value")) for link in tree.iter("link")
+            if (m := link.find("inertial/mass")) is not None}
+    r = _spec_robot("panda-payload")
+    assert (r["kind"], r["joints"], r["flange"]) == ("urdf", 7, "panda_link8")
+    assert r["file"].endswith("robots/panda.urdf") and len(r["sha256"]) == 64
+    assert [j["joint"] for j in r["chain"]] == [f"panda_joint{i}" for i in range(1, 8)]
+    last = r["chain"][-1]
+    assert {"panda_link7", "panda_link8", "panda_hand", "panda_leftfinger", "panda_rightfinger"} <= set(
+        last["links"])
+    for j in r["chain"]:
+        m = j["mass"]
+        total = sum(mass.get(name, 0.0) for name in j["links"])
+        assert abs((m["nominal"] if isinstance(m, dict) else m) - total) < 1e-12 * (1 + total)
+        assert j["rotor_inertia"] == 0.1
+    assert r["chain"][0]["limits"] == [-0.7, 0.7]  # the spec's working range, not the file's
+    cert = certificate(fast_outcome("planar2-payload"))
+    cert["robot"] = r
+    md = render_markdown(cert)
+    assert "the URDF file `problems/robots/panda.urdf`" in md.replace(str(ROOT) + "/", "")
+    assert "| `panda_joint7` | `panda_link7`, `panda_link8`, `panda_hand`," in md
+
+
+def test_the_planar_robot_section_and_a_certificate_from_before_it():
+    cert = certificate(fast_outcome("planar2-payload"))
+    r = cert["robot"]
+    payload = {"mass": {"nominal": 0.5, "lo": 0.0, "hi": 1.0}}
+    assert (r["kind"], r["joints"], r["payload"]) == ("planar", 2, payload)
+    assert [j["length"] for j in r["chain"]] == [0.5, 0.4] and r["chain"][0]["limits"] is None
+    md = render_markdown(cert)
+    assert "## Robot" in md and "| 1 | 0.5 | 2 | 0.25 | 0 | 0.0417 | — |" in md
+    del cert["robot"]  # a certificate written before the section existed: the reports leave it out
+    assert "## Robot" not in render_markdown(cert)
+    assert 'class="chain"' not in _html("planar2-payload", robot=None)

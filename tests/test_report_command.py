@@ -218,6 +218,11 @@ SHAPES = {
     "a point": (lambda c: c["plots"]["arm"]["joint_positions"][1].pop(),
                 "plots.arm.joint_positions[1]: expected a list of 3, got 2 items"),
     "a huge number": (lambda c: c["theorem1"].update(xi0=10**400), "theorem1.xi0: expected a number"),
+    "robot kind": (lambda c: c["robot"].update(kind="scara"),
+                   "robot.kind: expected one of planar, dh, urdf, got 'scara'"),
+    "robot mass": (lambda c: c["robot"]["chain"][1].update(mass="2"),
+                   "robot.chain[1].mass: expected a number or an object, got a string"),
+    "robot range": (lambda c: c["robot"]["payload"]["mass"].pop("lo"), "robot.payload.mass.lo: missing"),
     "a boolean": (lambda c: c["theorem1"].update(holds=1),
                   "theorem1.holds: expected a boolean, got a number"),
 }

@@ -18,7 +18,7 @@ from markupsafe import Markup
 
 from . import plots
 from .text import clean
-from .wording import BETAS, CONSTANT_ROWS, VERDICT_WORDS, gain_sentence, gap, num
+from .wording import BETAS, CONSTANT_ROWS, VERDICT_WORDS, chain_rows, gain_sentence, gap, num, robot_sentence
 
 __all__ = ["html_data", "render_html"]
 
@@ -57,12 +57,19 @@ def html_data(cert: dict) -> dict[str, Any]:
     ]
     t1 = cert.get("theorem1")
     figures = cert.get("plots") or {}
+    robot = cert.get("robot")
+    chain = None
+    if robot is not None:
+        headings, cells = chain_rows(robot)
+        chain = {"sentence": robot_sentence(robot, lambda name: f"“{name}”"), "headings": headings,
+                 "rows": cells}
     simulation = figures.get("simulation")
     return {
         "cert": cert,
         "verdict_words": VERDICT_WORDS.get(cert["verdict"], cert["verdict"]),
         "constant_rows": rows,
         "betas": [{"key": k, **consts[k]} for k in BETAS if k in consts],
+        "chain": chain,
         "arm_svg": plots.arm(figures["arm"]) if figures.get("arm") else None,
         "quadratic_svg": plots.lemma_quadratic(t1) if t1 else None,
         "alpha_svg": plots.alpha_search(cert["synthesis"]["alpha_search"]) if cert.get("synthesis") else None,

@@ -12,7 +12,17 @@ document is every chunk joined by line breaks.
 from __future__ import annotations
 
 from .text import md_code, md_inline, md_paragraphs, row
-from .wording import BETAS, CONSTANT_ROWS, VERDICT_WORDS, gain_sentence, gap, matrix, num
+from .wording import (
+    BETAS,
+    CONSTANT_ROWS,
+    VERDICT_WORDS,
+    chain_rows,
+    gain_sentence,
+    gap,
+    matrix,
+    num,
+    robot_sentence,
+)
 
 __all__ = ["SECTIONS", "render_markdown", "render_summary"]
 
@@ -69,6 +79,19 @@ def _controller(cert: dict) -> list[str]:
     else:
         L.append(f"\n- source: {md_inline(ctrl['source'])}\n- alpha = {num(ctrl['alpha'], 6)}")
         L.append(f"- Kp = {matrix(ctrl['Kp'])}\n- Kv = {matrix(ctrl['Kv'])}")
+    return L
+
+
+def _robot(cert: dict) -> list[str]:
+    """The arm, joint by joint (a certificate from before the "robot" section has none)."""
+    robot = cert.get("robot")
+    if robot is None:
+        return []
+    headings, rows = chain_rows(robot)
+    L = ["\n## Robot", f"\n{robot_sentence(robot, md_code)}", "", row(*headings),
+         row(*["---"] * len(headings))]
+    for cells in rows:
+        L.append(row(*(", ".join(map(md_code, c)) if isinstance(c, tuple) else c for c in cells)))
     return L
 
 
@@ -252,6 +275,7 @@ def _reproducibility(cert: dict) -> list[str]:
 SECTIONS = (
     _verdict_section,
     _controller,
+    _robot,
     _operating_set,
     _constants,
     _theorem1,

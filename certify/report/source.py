@@ -123,6 +123,34 @@ class _If:
         _check(self.then if self.test(x) else self.other, x, path, fail)
 
 
+@dataclass(frozen=True)
+class _Kind:
+    """An object whose "kind" (one of ``shapes``' keys) says its shape: the robot section."""
+
+    shapes: dict[str, dict]
+
+    def check(self, x: object, path: str, fail: Fail) -> None:
+        if not isinstance(x, dict):
+            fail(path, f"expected an object, got {_kind(x)}")
+        kind = x.get("kind")
+        if kind not in self.shapes:
+            fail(_at(path, "kind"), f"expected one of {', '.join(self.shapes)}, got {str(kind)[:40]!r}")
+        _check(self.shapes[kind], x, path, fail)
+
+
+@dataclass(frozen=True)
+class _Either:
+    """A number or an object of ``shape`` (a spec's number: exact, or its nominal and range)."""
+
+    shape: dict
+
+    def check(self, x: object, path: str, fail: Fail) -> None:
+        if isinstance(x, dict):
+            _check(self.shape, x, path, fail)
+        elif not _number(x):
+            fail(path, f"expected a number or an object, got {_kind(x)}")
+
+
 def _check(shape: Any, x: object, path: str, fail: Fail) -> None:
     """``x`` against ``shape``: a dict (its keys required unless marked ``?``) or one of the shapes above."""
     if not isinstance(shape, dict):
@@ -189,6 +217,22 @@ _PLOTS = {
     }),
 }
 
+_RANGE = {"nominal": NUM, "lo": NUM, "hi": NUM}
+VALUE = _Either(_RANGE)
+_LIMITS = _Null(_List(NUM, 2))
+_ARM = {"joints": INT, "gravity": VALUE, "payload": _Null({"mass": VALUE})}
+_SPATIAL = {**_ARM, "gravity": _List(NUM, 3)}
+_ROBOT = _Kind({
+    "planar": {**_ARM, "chain": _List({"joint": INT, "length": VALUE, "mass": VALUE, "com": VALUE,
+                                       "com_left": VALUE, "inertia": VALUE, "limits": _LIMITS})},
+    "dh": {**_SPATIAL, "convention": STR,
+           "chain": _List({"joint": INT, "a": NUM, "d": NUM, "alpha": NUM, "offset": NUM, "limits": _LIMITS,
+                           "mass": VALUE, "rotor_inertia": VALUE})},
+    "urdf": {**_SPATIAL, "file": STR, "sha256": STR, "flange": STR,
+             "chain": _List({"joint": STR, "links": _List(STR), "mass": VALUE, "rotor_inertia": VALUE,
+                             "limits": _LIMITS})},
+})
+
 SHAPE: dict[str, Any] = {
     "schema": STR,
     "name": STR,
@@ -205,10 +249,11 @@ SHAPE: dict[str, Any] = {
     "controller": _Null({"alpha": NUM, "Kp": MATRIX, "Kv": MATRIX, "source": STR}),
     "constants": {**{k: _CONSTANT for k, _ in CONSTANT_ROWS},
                   **{f"beta{i}?": {"bound": NUMBER, "sampled": NUMBER} for i in range(5)}},
+    "robot?": _ROBOT,
     "operating_set": {
         "joint_box": _List(_List(NUM, 2)),
         "joint_limit_radius_E": NUMBER,
-        "parameters": _Map({"nominal": NUM, "lo": NUM, "hi": NUM}),
+        "parameters": _Map(_RANGE),
     },
     "synthesis": _Null({
         "objective": STR,

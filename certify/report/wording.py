@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-__all__ = ["BETAS", "CONSTANT_ROWS", "VERDICT_WORDS", "gain_sentence", "gap", "matrix", "num"]
+__all__ = ["BETAS", "CHAIN_COLUMNS", "CONSTANT_ROWS", "VERDICT_WORDS", "chain_rows", "gain_sentence", "gap",
+           "matrix", "num", "robot_sentence"]
 
 VERDICT_WORDS = {
     "certified": "CERTIFIED",
@@ -33,6 +34,18 @@ CONSTANT_ROWS = [
     ("t_d", "disturbance bound"),
 ]
 
+# the chain table of the "robot" section, per kind of arm: (key of a row, heading)
+CHAIN_COLUMNS = {
+    "planar": (("joint", "joint"), ("length", "length (m)"), ("mass", "mass (kg)"),
+               ("com", "centre of mass along the link (m)"), ("com_left", "... to its left (m)"),
+               ("inertia", "inertia about the centre of mass (kg m^2)"), ("limits", "limits (rad)")),
+    "dh": (("joint", "joint"), ("a", "a (m)"), ("d", "d (m)"), ("alpha", "alpha (rad)"),
+           ("offset", "offset (rad)"), ("limits", "limits (rad)"), ("mass", "mass (kg)"),
+           ("rotor_inertia", "rotor inertia (kg m^2)")),
+    "urdf": (("joint", "joint"), ("links", "links it carries"), ("mass", "mass of those links (kg)"),
+             ("rotor_inertia", "rotor inertia (kg m^2)"), ("limits", "limits (rad)")),
+}
+
 BETAS = ("beta0", "beta1", "beta2", "beta3", "beta4")  # the bounds (13) at the design's alpha
 
 
@@ -45,6 +58,50 @@ def num(x, digits: int = 4) -> str:
     if isinstance(x, (int, float)):
         return f"{x:.{digits}g}"
     return str(x)
+
+
+def value(v) -> str:
+    """A number of the "robot" section: exact, or ``nominal in [lo, hi]``, or a pair of limits."""
+    if isinstance(v, dict):
+        return f"{num(v['nominal'], 6)} in [{num(v['lo'], 6)}, {num(v['hi'], 6)}]"
+    if isinstance(v, list):
+        return "[" + ", ".join(num(x, 6) for x in v) + "]"
+    return num(v, 6)
+
+
+def chain_rows(robot: dict) -> tuple[list[str], list[list]]:
+    """The chain table's headings and rows, base to tip. A cell is a str (the tool's own text) or a tuple of
+    names read from the user's files (a URDF's joint and link names), which each format shows as code."""
+    columns = CHAIN_COLUMNS[robot["kind"]]
+    names = robot["kind"] == "urdf"
+
+    def cell(key: str, v) -> str | tuple[str, ...]:
+        if names and key == "joint":
+            return (v,)
+        if names and key == "links":
+            return tuple(v)
+        return str(v) if key == "joint" else value(v)
+
+    rows = [[cell(key, j[key]) for key, _ in columns] for j in robot["chain"]]
+    return [heading for _, heading in columns], rows
+
+
+def robot_sentence(robot: dict, esc: Callable[[str], str] = str) -> str:
+    """What the arm is, in one sentence; ``esc`` formats the names the user wrote (the URDF file and its
+    flange) for the report's format."""
+    n = robot["joints"]
+    if robot["kind"] == "planar":
+        what = (f"A planar arm of {n} revolute joint{'s' if n > 1 else ''} about the plane's normal, gravity "
+                f"{value(robot['gravity'])} m/s^2 along the plane's -y")
+        at = "the tip of the last link"
+    else:
+        source = (f"a DH table ({robot['convention']} convention)" if robot["kind"] == "dh" else
+                  f"the URDF file {esc(robot['file'])} (sha256 {robot['sha256'][:16]}…)")
+        what = (f"A serial arm of {n} revolute joints from {source}, gravity {value(robot['gravity'])} m/s^2 "
+                "in the base frame")
+        at = "the last frame" if robot["kind"] == "dh" else f"the frame {esc(robot['flange'])}"
+    payload = robot.get("payload")
+    return what + (f"; a payload of {value(payload['mass'])} kg at {at}." if payload else "; no payload.")
 
 
 def matrix(K) -> str:

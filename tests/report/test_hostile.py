@@ -1,7 +1,8 @@
 """User text cannot change a report's structure (issue 8, item 6).
 
 A committed certificate is loaded once and one user-controlled field (description, spec_file, command, name;
-reason too, though it is the tool's own words) is replaced by a hostile string. report.md and the summary
+reason too, though it is the tool's own words; the names a URDF file gives its joints and links, and the
+file's own) is replaced by a hostile string. report.md and the summary
 are rendered by cmark-gfm (GitHub's own parser, with the GFM extensions GitHub enables and raw HTML let
 through, as GitHub does for comments and many tags) and report.html is read by the stdlib HTML parser.
 The oracle is the same certificate with a benign placeholder in that field: the hostile document must have
@@ -31,8 +32,9 @@ CERT["verdict"] = "not_certified"  # what a fake "CERTIFIED" would hide
 CERT.pop("plots", None)  # the arm and the simulation plots: numbers and the tool's run labels, no user text
 VERDICT = "Verdict: NOT CERTIFIED"
 
-FIELDS = ("description", "spec_file", "command", "reason", "name")
+FIELDS = ("description", "spec_file", "command", "reason", "name", "robot")
 PLACEHOLDER = {
+    "robot": "benign_link",
     "description": "benign description",
     "spec_file": "problems/benign.yaml",
     "command": "certify problems/benign.yaml",
@@ -214,9 +216,21 @@ def _alnum(s: str) -> str:
     return "".join(ch for ch in unicodedata.normalize("NFC", s) if ch.isalnum())
 
 
+def _urdf_robot(name: str) -> dict:
+    """A URDF arm's "robot" section with ``name`` wherever the file's words appear: the file, the flange,
+    every joint and every link."""
+    joint = {"joint": name, "links": [name, name], "mass": 1.0, "rotor_inertia": 0.1, "limits": [-1.0, 1.0]}
+    return {"kind": "urdf", "joints": 2, "file": name, "sha256": "0" * 64, "flange": name,
+            "gravity": [0.0, 0.0, -9.81], "payload": {"mass": {"nominal": 1.0, "lo": 0.0, "hi": 2.0}},
+            "chain": [joint, dict(joint)]}
+
+
 def _cert(field: str, value: str) -> dict:
     c = copy.deepcopy(CERT)
-    c[field] = value
+    if field == "robot":
+        c["robot"] = _urdf_robot(value)
+    else:
+        c[field] = value
     return c
 
 
@@ -265,10 +279,10 @@ def test_markdown_structure_survives_user_text(field, value):
     assert len(_elements(ev, "h1")) == 1
     assert _skeleton(ev) == _skeleton(base), "user text changed the document's elements"
     _check_readable(ev, field, value)
-    if field in ("spec_file", "command"):  # fenced in a code span: all of it is in the same code element
+    if field in ("spec_file", "command", "robot"):  # fenced in a code span: all of it in one code element
         codes, base_codes = _elements(ev, "code"), _elements(base, "code")
-        k = base_codes.index(PLACEHOLDER[field])
-        assert _alnum(codes[k]) == _alnum(value)
+        ks = [k for k, code in enumerate(base_codes) if code == PLACEHOLDER[field]]
+        assert ks and all(_alnum(codes[k]) == _alnum(value) for k in ks)
     if field == "name" and value in NAMES:
         assert _elements(ev, "h1") == [f"certify: {value}"]
 
