@@ -183,21 +183,27 @@ def test_a_broken_certificate_is_loud_and_saves_a_replayable_counterexample(monk
 
 def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
     """SIGINT reaches the whole process group (as Ctrl-C does) while forked workers run: one
-    'interrupted' line, exit 3, no traceback from any worker, no partial output directory."""
+    'interrupted' line, exit 3, no traceback from any worker, no partial output directory. The stage is
+    the simulation campaign of a one-link arm (reached in about 2 s, then minutes long); the same signal
+    during a forked branch and bound is the hostile corpus's signal-sigint-bb (slow: planar3's sampling
+    comes first), and its SIGTERM to the parent there is in the default suite (signal-sigterm-bb)."""
     import os
     import signal
     import time
 
+    from tests.hostile.specs import spec
+
+    (tmp_path / "one.yaml").write_text(spec("one"))
     out = tmp_path / "out"
-    p = subprocess.Popen([sys.executable, "-m", "certify", str(ROOT / "problems" / "planar3-coulomb.yaml"),
-                          "--out", str(out)], cwd=tmp_path, stderr=subprocess.PIPE, stdout=subprocess.PIPE,
-                         text=True, start_new_session=True, env=ENV)
+    p = subprocess.Popen([sys.executable, "-m", "certify", "one.yaml", "--out", str(out)], cwd=tmp_path,
+                         stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, start_new_session=True,
+                         env=ENV)
     lines = []
     deadline = time.time() + 120
-    while time.time() < deadline:  # wait until c_u's branch and bound, the one that forks, has started
+    while time.time() < deadline:  # the campaign, the stage that forks, comes right after the theorems
         line = p.stderr.readline()
         lines.append(line)
-        if "rigorous: c_u" in line or not line:
+        if "] theorems: " in line or not line:
             break
     # the workers exist and have run their initializer (they ignore SIGINT): Ctrl-C now tests the parent
     started = wait_for_ready_children(p.pid, signal.SIGINT)
@@ -206,7 +212,7 @@ def test_ctrl_c_in_a_parallel_stage_is_one_line_and_leaves_no_files(tmp_path):
     _, err = p.communicate(timeout=60)
     err = "".join(lines) + err
     assert p.returncode == 3, err[-2000:]
-    assert "certify: interrupted" in err
+    assert "certify: interrupted" in err and "simulation: 64/64" not in err
     assert not any(w in err for w in ("Traceback", "ForkPoolWorker", "ForkProcess", "KeyboardInterrupt"))
     assert not out.exists()
 
