@@ -133,8 +133,10 @@ class _Kind:
         if not isinstance(x, dict):
             fail(path, f"expected an object, got {_kind(x)}")
         kind = x.get("kind")
-        if kind not in self.shapes:
-            fail(_at(path, "kind"), f"expected one of {', '.join(self.shapes)}, got {str(kind)[:40]!r}")
+        if not isinstance(kind, str) or kind not in self.shapes:  # a list or an object cannot be looked up
+            got = repr(kind[:40]) if isinstance(kind, str) else _kind(kind)
+            got = got if "kind" in x else "nothing"
+            fail(_at(path, "kind"), f"expected one of {', '.join(self.shapes)}, got {got}")
         _check(self.shapes[kind], x, path, fail)
 
 
