@@ -110,7 +110,7 @@ def robot(r: PlanarRobot | DHRobot | UrdfRobot) -> dict:
     table). Each kind has its own row keys; an uncertain number is written with its nominal and range,
     joint limits in rad (null where there are none), masses in kg, rotor inertias in kg m^2."""
     n = r.n
-    limits = getattr(r, "joint_limits", None) or [None] * n
+    limits = r.joint_limits or [None] * n  # a DH arm writes its limits per row (below)
     payload = None if r.payload is None else {"mass": _value(r.payload.mass)}
     if r.kind == "planar":
         return {"kind": "planar", "joints": n, "gravity": _value(r.gravity), "payload": payload,

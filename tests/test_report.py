@@ -8,7 +8,7 @@ import pytest
 
 from certify.certificate import certificate
 from certify.report import render_markdown
-from tests.conftest import fast_outcome
+from tests.conftest import ROOT, fast_outcome
 
 
 def _cells(row: str) -> int:
@@ -92,7 +92,6 @@ def test_summary_and_theorem2_conditions():
 def _spec_robot(name: str) -> dict:
     from certify.certificate import robot
     from certify.spec import load_spec
-    from tests.conftest import ROOT
 
     return robot(load_spec(ROOT / "problems" / f"{name}.yaml").robot)
 
@@ -102,16 +101,15 @@ def test_the_robot_section_is_the_dh_table_as_written():
     report's chain table: a, d, alpha, limits and rotor inertia as written, the mass with its +-5 % range."""
     import yaml
 
-    from tests.conftest import ROOT
-
     written = yaml.safe_load((ROOT / "problems" / "puma560-payload.yaml").read_text())["robot"]
     r = _spec_robot("puma560-payload")
     assert (r["kind"], r["convention"], r["joints"], r["gravity"]) == ("dh", "standard", 6, [0, 0, -9.81])
     rows = zip(r["chain"], written["joints"], written["links"], strict=True)
     for i, (row_, joint, link) in enumerate(rows):
         assert row_["joint"] == i + 1
-        assert [row_[k] for k in ("a", "d", "alpha", "limits", "rotor_inertia")] == [
-            joint["a"], joint["d"], joint["alpha"], joint["limits"], joint["armature"]]
+        assert [row_[k] for k in ("a", "d", "alpha", "offset", "limits", "rotor_inertia")] == [
+            joint["a"], joint["d"], joint["alpha"], joint.get("offset", 0.0), joint["limits"],
+            joint["armature"]]
         m, w = row_["mass"], link["mass"]
         if isinstance(w, dict):  # {nominal, rel: 0.05}
             assert (m["nominal"], m["lo"], m["hi"]) == pytest.approx((w["nominal"], 0.95 * w["nominal"],
@@ -134,8 +132,6 @@ def test_the_robot_section_of_a_urdf_names_its_joints_and_the_links_they_carry()
     """The Panda from its file: each joint carries the links the file fixes to it, and their masses add up
     (the oracle: the file's <inertial> masses, read with ElementTree)."""
     import xml.etree.ElementTree as ET
-
-    from tests.conftest import ROOT
 
     tree = ET.parse(ROOT / "problems" / "robots" / "panda.urdf").getroot()
     mass = {link.get("name"): float(m.get("value")) for link in tree.iter("link")
@@ -161,11 +157,19 @@ def test_the_robot_section_of_a_urdf_names_its_joints_and_the_links_they_carry()
 
 
 def test_the_planar_robot_section_and_a_certificate_from_before_it():
+    """planar2-payload's links as its YAML writes them (read with yaml: the oracle); the centre of mass to the
+    link's left, not written, is 0."""
+    import yaml
+
+    written = yaml.safe_load((ROOT / "problems" / "planar2-payload.yaml").read_text())["robot"]
     cert = certificate(fast_outcome("planar2-payload"))
     r = cert["robot"]
     payload = {"mass": {"nominal": 0.5, "lo": 0.0, "hi": 1.0}}
-    assert (r["kind"], r["joints"], r["payload"]) == ("planar", 2, payload)
-    assert [j["length"] for j in r["chain"]] == [0.5, 0.4] and r["chain"][0]["limits"] is None
+    assert (r["kind"], r["joints"], r["gravity"], r["payload"]) == ("planar", 2, written["gravity"], payload)
+    for row_, link in zip(r["chain"], written["links"], strict=True):
+        assert [row_[k] for k in ("length", "mass", "com", "inertia")] == [
+            link["length"], link["mass"], link["com"], link["inertia"]]
+        assert row_["com_left"] == 0.0 and row_["limits"] is None
     md = render_markdown(cert)
     assert "## Robot" in md and "| 1 | 0.5 | 2 | 0.25 | 0 | 0.0417 | — |" in md
     del cert["robot"]  # a certificate written before the section existed: the reports leave it out
