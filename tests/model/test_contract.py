@@ -239,6 +239,9 @@ def test_interval_face_encloses_the_float_face(name, seed):
     tight = enc.tight_forms()
     lam = tight.lambda_min_lower(mlo, mhi) if tight is not None else None
     for r in range(N):
+        if tight is not None:  # the bound depends on the box and the direction only, not on q or theta
+            x = X[r, 0]
+            ub = tight.Vm_u_norm_upper(mlo, mhi, np.full(Vv, r), np.arange(Vv), np.tile(x, (Vv, 1))).max()
         for th in _thetas(arm, rng, 4):
             q = _inside(rng, n, enc.inertial_joints, mlo[r], mhi[r])
             _in_hull(arm.M(q, th), M[r], "M")
@@ -250,8 +253,6 @@ def test_interval_face_encloses_the_float_face(name, seed):
             if tight is not None:
                 lam_min = np.linalg.eigvalsh(arm.M(q, th))[0]
                 assert lam[r].min() <= lam_min * (1 + 1e-9) + 1e-12, "tight lambda_min"
-                x = X[r, 0]
-                ub = tight.Vm_u_norm_upper(mlo, mhi, np.full(Vv, r), np.arange(Vv), np.tile(x, (Vv, 1))).max()
                 assert np.linalg.norm(arm.Vm(q, x, th) - arm.Vm(q, x, tk), 2) <= ub * (1 + 1e-9) + 1e-12
             q = _inside(rng, n, enc.gravity_joints, glo[r], ghi[r])
             _in_hull(arm.G(q, th) - arm.G(q, tk), Gu[r], "G_u")

@@ -41,8 +41,8 @@ def _worst_gap(arm, lam, boxes, rng):
         for qj in _points(rng, lo, hi, 24):
             q = rng.uniform(-np.pi, np.pi, arm.n)
             q[joints] = qj
-            for th in _thetas(arm, rng, 6):
-                sampled = min(sampled, np.linalg.eigvalsh(arm.M(q, th))[0])
+            ths = np.array(_thetas(arm, rng, 6))
+            sampled = min(sampled, np.linalg.eigvalsh(arm.M(np.tile(q, (len(ths), 1)), ths))[:, 0].min())
         worst = max(worst, lam[r].min() - sampled * (1 + 1e-9) - 1e-12)
         mins.append(sampled)
     return worst, np.array(mins)
@@ -91,26 +91,32 @@ def test_a_wrong_derivative_is_caught(monkeypatch):
     assert worst > 0
 
 
+def _norm_bounds(arm, boxes, X, second_order=True):
+    """The tight upper bound of ||Vm_u(q, x)|| per box (the largest over its vertices)."""
+    enc = arm.enclosures()
+    lo, hi = boxes
+    Vv, N = enc.vertex_counts["Vm"], len(lo)
+    box = np.repeat(np.arange(N), Vv)
+    return enc.tight_forms().Vm_u_norm_upper(lo, hi, box, np.tile(np.arange(Vv), N), np.repeat(X, Vv, axis=0),
+                                             second_order=second_order).reshape(N, Vv).max(axis=1)
+
+
 def _norm_worst(arm, boxes, X, rng, second_order=True):
     """max over boxes of (largest sampled ||Vm_u(q, x)|| - its bound), <= 0 when every bound is sound; the
     bounds and the largest sampled norms per box."""
-    enc = arm.enclosures()
-    tight = enc.tight_forms()
-    joints = list(enc.inertial_joints)
+    joints = list(arm.enclosures().inertial_joints)
     lo, hi = boxes
-    Vv = enc.vertex_counts["Vm"]
-    N = len(lo)
-    box = np.repeat(np.arange(N), Vv)
-    ub = tight.Vm_u_norm_upper(lo, hi, box, np.tile(np.arange(Vv), N), np.repeat(X, Vv, axis=0),
-                               second_order=second_order).reshape(N, Vv).max(axis=1)
+    ub = _norm_bounds(arm, boxes, X, second_order)
     worst, tops = -np.inf, []
-    for r in range(N):
+    for r in range(len(lo)):
         top = 0.0
         for qj in _points(rng, lo[r], hi[r], 24):
             q = rng.uniform(-np.pi, np.pi, arm.n)
             q[joints] = qj
-            for th in _thetas(arm, rng, 6):
-                top = max(top, np.linalg.norm(arm.Vm(q, X[r], th) - arm.Vm(q, X[r], arm.theta_k), 2))
+            ths = np.array(_thetas(arm, rng, 6))
+            qs, xs = np.tile(q, (len(ths), 1)), np.tile(X[r], (len(ths), 1))
+            diff = arm.Vm(qs, xs, ths) - arm.Vm(q, X[r], arm.theta_k)
+            top = max(top, np.linalg.norm(diff, 2, axis=(1, 2)).max())
         worst = max(worst, top - ub[r] * (1 + 1e-9) - 1e-12)
         tops.append(top)
     return worst, ub, np.array(tops)
@@ -134,7 +140,7 @@ def test_the_vm_norm_bound_is_sound_and_second_order_on_small_boxes(seed):
         assert worst <= 0, f"a ||Vm_u|| bound below a sampled value by {worst:.3g} (half-width {half})"
         if half == 0.04:  # small boxes: the bound is close, and the second-order form carries some of them
             assert np.all(ub <= tops * 1.25 + 1e-9), (ub, tops)
-            first = _norm_worst(arm, (lo, hi), X, rng, second_order=False)[1]
+            first = _norm_bounds(arm, (lo, hi), X, second_order=False)
             active += int(np.sum(ub < first))
     assert active > 0 or d < 3, "the second-order form never carried a bound"
 
