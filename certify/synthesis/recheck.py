@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import ival
 import numpy as np
 
-from ..theorems import GainSpectrum, gain_spectrum
+from ..theorems import GainSpectrum, gain_spectrum, lambda_max_upper
 
 __all__ = ["Recheck", "clean_gains", "recheck"]
 
@@ -45,7 +45,7 @@ def clean_gains(K: np.ndarray, k_max: float) -> np.ndarray:
     """Round to 7 significant digits, symmetrize exactly, scale down until lambda_max <= k_max (verified)."""
     K = _symmetric_round(np.asarray(K, float))
     for _ in range(60):
-        hi = gain_spectrum(K, K).kp_max[1]
+        hi = lambda_max_upper(K)  # the end gain_spectrum gives, for one matrix
         if hi <= k_max:
             return K
         K = _symmetric_round(K * (k_max / hi) * (1 - 1e-9 * (1 + _)), digits=12)

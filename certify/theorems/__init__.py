@@ -8,6 +8,7 @@ for the gains these rate best; certificate.json serialises them.
 from .lemma import GainSpectrum as GainSpectrum
 from .lemma import Lemma as Lemma
 from .lemma import gain_spectrum as gain_spectrum
+from .lemma import lambda_max_upper as lambda_max_upper
 from .lemma import lemma as lemma
 from .theorem1 import Theorem1 as Theorem1
 from .theorem1 import theorem1 as theorem1
@@ -23,7 +24,7 @@ from .torque import torque_bound as torque_bound
 from .torque import torque_check as torque_check
 
 __all__ = [
-    "GainSpectrum", "Lemma", "gain_spectrum", "lemma",
+    "GainSpectrum", "Lemma", "gain_spectrum", "lambda_max_upper", "lemma",
     "Theorem1", "theorem1",
     "Asymptotic", "Condition", "ConditionId", "Theorem2", "applicability", "asymptotic", "theorem2",
     "TorqueCheck", "torque_bound", "torque_check",

@@ -18,7 +18,7 @@ import numpy as np
 from ..bounds.constants import Betas, Constants, beta_terms
 from ._verified import iv
 
-__all__ = ["GainSpectrum", "gain_spectrum", "Lemma", "lemma"]
+__all__ = ["GainSpectrum", "gain_spectrum", "lambda_max_upper", "Lemma", "lemma"]
 
 
 @dataclass(frozen=True)
@@ -60,10 +60,21 @@ def gain_spectrum(Kp: np.ndarray, Kv: np.ndarray) -> GainSpectrum:
         When a gain matrix is not exactly symmetric.
     """
     for K in (Kp, Kv):
-        if not np.array_equal(K, K.T):
-            raise ValueError("gain matrices must be exactly symmetric")
+        _symmetric(K)
     (pmin, pmax), (vmin, vmax) = _extremes(Kp), _extremes(Kv)
     return GainSpectrum(pmin, pmax, vmin, vmax)
+
+
+def lambda_max_upper(K: np.ndarray) -> float:
+    """The upper end of the enclosure of lambda_max(K) that `gain_spectrum` gives (one matrix: what a gain
+    limit is checked against). Raises ValueError when K is not exactly symmetric."""
+    _symmetric(K)
+    return _extremes(K)[1][1]
+
+
+def _symmetric(K: np.ndarray) -> None:
+    if not np.array_equal(K, K.T):
+        raise ValueError("gain matrices must be exactly symmetric")
 
 
 @dataclass(frozen=True)
