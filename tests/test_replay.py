@@ -1,5 +1,7 @@
 """`certify replay` on hostile counterexample files: each case a clean exit code with the key path in the
-message, no traceback, no echo of any file's content, and quick (a subprocess under a timeout).
+message, no traceback, no echo of any file's content. The refusals run in this process (`cli.main`); the ones
+that could block (a named pipe) and one replay from another working directory run as subprocesses, under a
+timeout.
 
 The valid counterexamples are real ones: a short campaign held to a deliberately too-small ultimate bound
 breaks it, and `certify.replay.counterexample` writes the run (as `certify` does).
@@ -7,8 +9,10 @@ breaks it, and `certify.replay.counterexample` writes the run (as `certify` does
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
+import io
 import json
 import os
 import subprocess
@@ -28,9 +32,21 @@ from tests.conftest import ROOT, fast_outcome
 SECRET = "hunter2-SECRET-do-not-print"
 
 
-def _replay(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
-    r = subprocess.run([sys.executable, "-m", "certify", "replay", *args], capture_output=True, text=True,
-                       timeout=timeout, cwd=ROOT, check=False, env=ENV)
+def _replay(*args: str, timeout: float | None = None) -> subprocess.CompletedProcess:
+    """``certify replay ARGS`` from the project's root: in this process (``cli.main``, its streams captured,
+    as the hostile corpus's server runs it) unless ``timeout`` is given, then as ``python -m certify`` under
+    that timeout (for a case that could block: a named pipe). Starting Python and importing certify cost
+    more than a refusal; the exit codes and messages are the same either way."""
+    if timeout is not None:
+        r = subprocess.run([sys.executable, "-m", "certify", "replay", *args], capture_output=True, text=True,
+                           timeout=timeout, cwd=ROOT, check=False, env=ENV)
+    else:
+        from certify import cli
+
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.chdir(ROOT), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = cli.main(["replay", *args])  # an exception escaping main fails the test (a traceback)
+        r = subprocess.CompletedProcess(["certify", "replay", *args], code, out.getvalue(), err.getvalue())
     assert "Traceback" not in r.stderr + r.stdout, r.stderr
     return r
 
@@ -271,7 +287,7 @@ def test_a_changed_spec_is_refused_unless_allowed(tmp_path, saved):
     p = _write(tmp_path, doc)
     r = _replay(str(p))
     assert r.returncode == 2 and "spec_sha256: the spec" in r.stderr and "--allow-changed-spec" in r.stderr
-    r = _replay(str(p), "--allow-changed-spec", timeout=180)
+    r = _replay(str(p), "--allow-changed-spec")
     assert r.returncode == 1 and "ultimate bound" in r.stdout and "changed since" in r.stderr, (
         r.stdout + r.stderr
     )
@@ -282,7 +298,7 @@ def test_a_changed_spec_is_refused_unless_allowed(tmp_path, saved):
 
 def test_a_real_counterexample_reproduces(tmp_path, saved):
     _, _, cx, _ = saved
-    r = _replay(str(_write(tmp_path, cx)), timeout=180)
+    r = _replay(str(_write(tmp_path, cx)))
     assert r.returncode == 1 and f"{cx['run']}: ||E|| = " in r.stdout and "ultimate bound" in r.stdout, (
         r.stdout + r.stderr
     )
@@ -298,7 +314,7 @@ def test_a_relative_spec_is_read_beside_the_counterexample(saved):
 
 def test_a_counterexample_held_to_the_true_bounds_does_not_reproduce(tmp_path, saved):
     _, _, cx, true = saved
-    r = _replay(str(_write(tmp_path, _edit(cx, "bounds.ultimate_bound_E", true.ultimate_E))), timeout=180)
+    r = _replay(str(_write(tmp_path, _edit(cx, "bounds.ultimate_bound_E", true.ultimate_E))))
     assert r.returncode == 0 and "no violation reproduced (max ||y||/envelope = " in r.stdout, (
         r.stdout + r.stderr
     )
