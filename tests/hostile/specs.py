@@ -110,6 +110,12 @@ def set_path(data: Any, path: str, value: Any) -> None:
 
 
 def base_data(base: str) -> dict[str, Any]:
+    """A fresh copy of the base spec's data (parsed once: ~150 cases start from a handful of bases)."""
+    return copy.deepcopy(_base_data(base))
+
+
+@cache
+def _base_data(base: str) -> dict[str, Any]:
     problem, changes = BASES[base]
     data = yaml.safe_load(_problem(problem))
     for path, value in changes.items():
