@@ -174,6 +174,8 @@ DENSE = {
 @pytest.mark.parametrize("name", list(DENSE))
 def test_sampled_constant_agrees_with_a_dense_sample(problem_case, name):
     P = problem_case
+    if P.n not in M_GRID:  # a regular grid over 5 or more joint angles is out of reach
+        pytest.skip(f"no dense grid for {P.n} joints (the spatial arms: tests/model/spatial)")
     sampled = getattr(P.constants, name).sampled
     dense = DENSE[name](P)[name]
     where = f"{P.name}: {name} sampled {sampled!r}, dense {dense!r}"
