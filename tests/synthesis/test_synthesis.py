@@ -7,11 +7,14 @@ import dataclasses
 import cvxpy as cp
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from certify.errors import SolverFailure
 from certify.spec.types import Limits
 from certify.synthesis import evaluate_design, synthesize
 from certify.synthesis.recheck import clean_gains, recheck
+from certify.theorems import gain_spectrum, lambda_max_upper
 from tests.conftest import fast_outcome
 
 
@@ -158,6 +161,22 @@ def test_clean_gains_scales_into_the_limit_and_symmetrizes():
     assert np.array_equal(C, C.T)
     rc, sp = recheck(C, C, 1.0, 400.0, 400.0, None)
     assert rc.passed and sp.kp_max[1] <= 400.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(1, 5), seed=st.integers(0, 2**32 - 1), scale=st.floats(1e-3, 1e4))
+def test_lambda_max_upper_is_gain_spectrums_end_and_encloses_the_eigenvalue(n, seed, scale):
+    """What clean_gains checks a limit against: the very end gain_spectrum gives, at or above the largest
+    eigenvalue (numpy's, to its rounding); an asymmetric matrix is refused, as by gain_spectrum."""
+    A = np.random.default_rng(seed).normal(size=(n, n)) * scale
+    K = A + A.T
+    top = lambda_max_upper(K)
+    assert top == gain_spectrum(K, K).kp_max[1] == gain_spectrum(K, np.eye(n)).kp_max[1]
+    assert top >= np.linalg.eigvalsh(K)[-1] - 1e-12 * max(1.0, np.abs(K).max())
+    if n > 1:
+        K[0, 1] += scale
+        with pytest.raises(ValueError, match="exactly symmetric"):
+            lambda_max_upper(K)
 
 
 def test_recheck_rejects_indefinite_gains():
