@@ -93,13 +93,10 @@ def _worst_true(P: Problem, group: str):
 def test_the_sampler_catches_a_too_optimistic_constant(problem_case: Problem, case):
     label, group, inequality, make = case
     P = problem_case
-    if P.n > 4:
-        # the fast run's sampled constants of a 6- or 7-joint arm are not the extremes to within the slack
-        # (its sampling budget covers such a box thinly: 4,000 seeded states beat the UR5's c'_u by 19 %; the
-        # Panda's c_u and (13b) cases failed too), so "none on the true constants" cannot hold there; the
-        # spatial arms' sampled constants are held to dense samples in tests/model/spatial and
-        # test_vertex_rule.py
-        pytest.skip("a spatial arm's fast run samples too thinly for the true-constants half of this check")
+    if P.n > 4 and group in ("lemma13", "lyapunov", "rest"):
+        # the Lemma of a spatial arm's fast design is built from its thin samples (conftest.py holds the
+        # constants to the committed rigorous bounds, not the Lemma's betas): the Panda's (13b) case failed
+        pytest.skip("a spatial arm's fast-run Lemma rests on thinly sampled constants")
     if P.lemma is None and group in ("lemma13", "lyapunov", "rest"):
         pytest.skip("no design")
     if group == "trajectory" and not P.traj.explicit:
