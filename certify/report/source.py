@@ -134,8 +134,12 @@ class _Kind:
             fail(path, f"expected an object, got {_kind(x)}")
         kind = x.get("kind")
         if not isinstance(kind, str) or kind not in self.shapes:  # a list or an object cannot be looked up
-            got = repr(kind[:40]) if isinstance(kind, str) else _kind(kind)
-            got = got if "kind" in x else "nothing"
+            if "kind" not in x:
+                got = "nothing"
+            elif isinstance(kind, str):
+                got = repr(kind[:40])
+            else:
+                got = _kind(kind)
             fail(_at(path, "kind"), f"expected one of {', '.join(self.shapes)}, got {got}")
         _check(self.shapes[kind], x, path, fail)
 

@@ -78,6 +78,13 @@ CASES = [
 ]
 
 
+# (problem, case) -> why the case cannot bite there (measured; every other case runs on every problem)
+LOOSE = {
+    ("panda-payload", "13b betas halved"):
+        "on the Panda (13b) holds with its betas halved at all 4,000 seeded states (worst excess -0.041): "
+        "its chain of triangle inequalities is loose by more than 2x there",
+}
+
 _TRUE: dict[tuple[str, str], dict] = {}
 
 
@@ -93,10 +100,8 @@ def _worst_true(P: Problem, group: str):
 def test_the_sampler_catches_a_too_optimistic_constant(problem_case: Problem, case):
     label, group, inequality, make = case
     P = problem_case
-    if P.n > 4 and group in ("lemma13", "lyapunov", "rest"):
-        # the Lemma of a spatial arm's fast design is built from its thin samples (conftest.py holds the
-        # constants to the committed rigorous bounds, not the Lemma's betas): the Panda's (13b) case failed
-        pytest.skip("a spatial arm's fast-run Lemma rests on thinly sampled constants")
+    if (P.name, label) in LOOSE:
+        pytest.skip(LOOSE[P.name, label])
     if P.lemma is None and group in ("lemma13", "lyapunov", "rest"):
         pytest.skip("no design")
     if group == "trajectory" and not P.traj.explicit:
