@@ -56,6 +56,7 @@ DESIGN_FIELDS: dict[str, tuple[str, bool]] = {
     "envelope_y": ("ultimate.envelope_y", True),
     "level": ("ultimate.level", False),
     "level_max": ("ultimate.level_max", False),
+    "ultimate_level": ("ultimate.ultimate_level", True),
 }
 THEOREM1_KEYS = tuple(DESIGN_FIELDS)
 # "synthesis"'s objective: of synthesized gains, of gains the spec gives

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..bounds.constants import Betas, Constants, beta_terms
 from ._verified import iv
+from .levelset import PlaneBound, plane_bound
 
 __all__ = ["GainSpectrum", "gain_spectrum", "lambda_max_upper", "Lemma", "lemma"]
 
@@ -82,7 +83,9 @@ class Lemma:
     """(16a)/(16b) at one alpha and one pair of gains; every field is the proof-safe end (module doc).
 
     betas : (13) at alpha (upper ends); kp_min, kv_min : lower ends of lambda_min(Kp), lambda_min(Kv);
-    kp_max, kv_max : upper ends of lambda_max.
+    kp_max, kv_max : upper ends of lambda_max; plane : the coefficients of the bound on V*dot in the
+    (||E||, ||S||) plane (`certify.theorems.levelset`), from which Theorem 1 takes its ultimate level; None
+    for a Lemma built from its numbers alone, and Theorem 1 then uses (16b)'s ball.
     """
 
     alpha: float
@@ -99,6 +102,7 @@ class Lemma:
     kp_max: float  # upper end of lambda_max(Kp)
     kv_min: float
     kv_max: float
+    plane: PlaneBound | None = None
 
 
 def _between(lo: float, hi: float) -> ival.Interval:
@@ -148,4 +152,5 @@ def lemma(constants: Constants, alpha: float, spectrum: GainSpectrum) -> Lemma:
         kp_max=spectrum.kp_max[1],
         kv_min=spectrum.kv_min[0],
         kv_max=spectrum.kv_max[1],
+        plane=plane_bound(constants, alpha, spectrum.kp_min[0], spectrum.kv_min[0], spectrum.kp_max[1]),
     )

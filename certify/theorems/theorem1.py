@@ -13,6 +13,7 @@ import ival
 
 from ._verified import INF, iv, level_max, not_finite, overflow
 from .lemma import Lemma
+from .levelset import s_envelope, ultimate_level
 
 __all__ = ["Theorem1", "theorem1"]
 
@@ -21,7 +22,10 @@ __all__ = ["Theorem1", "theorem1"]
 class Theorem1:
     """Theorem 1 (uniform ultimate boundedness) for solutions with ``||y(0)|| <= initial_error``.
 
-    The sublevel sets ``{V* <= c}`` are invariant for ``lambda_U r1^2 < c < level_max``, where
+    The sublevel sets ``{V* <= c}`` are invariant for ``c* < c < level_max``, where ``c*``
+    (``ultimate_level``) is a level whose sublevel set holds every state where V*dot may be non-negative:
+    the plane bound's (`certify.theorems.levelset`), or (16b)'s ball ``lambda_U r1^2`` when that is smaller
+    or the Lemma has no plane bound; and
     ``level_max = min(lambda_L r2^2, lambda_min(Kp) radius^2 / 2)``: below it every state has
     ``||y|| < r2`` (where V*dot < 0 beyond r1) and ``||E|| < radius`` (so q = q_d - E stays in the joint
     box the constants were computed over; ``V* >= lambda_min(Kp) ||E||^2 / 2``).
@@ -29,15 +33,16 @@ class Theorem1:
     Attributes
     ----------
     lemma : the Lemma (16) the theorem was proven from (its s3, xi0..xi2, lambda_L, lambda_U)
-    holds : xi1 > 0, real roots, and the ultimate set fits below ``level_max``
+    holds : xi1 > 0, real roots, and the ultimate set ``{V* <= c*}`` fits below ``level_max``
     reasons : why it does not hold, or does not cover ``initial_error``, in words (empty when both are fine)
     r1, r2 : roots of ``xi2 r^2 - xi1 r + xi0`` (r1 an upper, r2 a lower end; None without real roots;
         r2 = inf when xi2 = 0)
     level_max : the largest certified level of V*, J; region_y : ``sqrt(level_max / lambda_U)``, the
         region of attraction in ``||y||``
-    ultimate_y : ``r1 / rho``; ultimate_E : ``r1 sqrt(2 lambda_U / lambda_min(Kp))``, rad
+    ultimate_level : c*, J
+    ultimate_y : ``sqrt(c* / lambda_L)``; ultimate_E : ``sqrt(2 c* / lambda_min(Kp))``, rad
     envelope_y, envelope_E, envelope_S : bounds on ||y||, ||E||, ||S|| for all t, from the invariant level
-        ``level = lambda_U max(initial_error, r1)^2``
+        ``level = max(c*, lambda_U initial_error^2)``
     initial_error_covered : holds, and ``level < level_max``
     """
 
@@ -47,6 +52,7 @@ class Theorem1:
     r1: float | None
     r2: float | None
     level_max: float | None
+    ultimate_level: float | None
     region_y: float | None
     ultimate_y: float | None
     ultimate_E: float | None
@@ -59,7 +65,8 @@ class Theorem1:
 
 def _not_proven(lem: Lemma, reason: str) -> Theorem1:
     """Theorem 1 does not hold, for ``reason``: no root, region, bound or envelope."""
-    return Theorem1(lem, False, (reason,), None, None, None, None, None, None, None, None, None, None, False)
+    return Theorem1(lem, False, (reason,), None, None, None, None, None, None, None, None, None, None, None,
+                    False)
 
 
 def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theorem1:
@@ -106,10 +113,10 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
     r1_hi = r1.sup
     lam_U, lam_L, kp_min = iv(lem.lambda_U), iv(lem.lambda_L), iv(lem.kp_min)
     top = level_max(lem.lambda_L, r2_lo, lem.kp_min, radius)
-    ultimate_level = (lam_U * ival.sqr(iv(r1_hi))).sup  # the ultimate set {V* <= lambda_U r1^2}
+    ball_level = (lam_U * ival.sqr(iv(r1_hi))).sup  # (16b)'s ultimate set {V* <= lambda_U r1^2}
     # r2 is infinite only when xi2 = 0, the largest level only when r2 and the joint box both are; anything
     # else that is not finite is an overflow and proves nothing
-    derived = {"r1": r1_hi, "V* of the ultimate set": ultimate_level}
+    derived = {"r1": r1_hi, "V* of the ultimate set": ball_level}
     if lem.xi2 != 0.0:
         derived["r2"] = r2_lo
     if r2_lo != INF or radius != INF:
@@ -117,23 +124,34 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
     bad = not_finite(**derived)
     if bad is not None or not r1_hi >= 0:
         return _not_proven(lem, overflow(bad, derived) if bad else f"not proven: r1 = {r1_hi!r} < 0")
+    # the plane bound's level: every state where V*dot may be >= 0 and ||y|| < r2 has ||y|| <= r1 (16b), and
+    # within that disc V* <= V*_U(||E||, ||S||) <= c* wherever P(||E||, ||S||) >= 0 (docs/math.md)
+    c_star = ball_level
+    if lem.plane is not None and not_finite(**vars(lem.plane)) is None:
+        c_star = min(c_star, ultimate_level(lem.plane, r1_hi).level)
     reasons: list[str] = []
-    holds = ultimate_level < top
+    holds = c_star < top
     if not holds:
         by_r2 = (lam_L * ival.sqr(iv(min(r2_lo, 1e300)))).inf  # lambda_L r2^2
         what = "the joint limits" if radius < INF and top < by_r2 else "r2"
         reasons.append(
-            f"the ultimate set (V* <= {ultimate_level:.6g}) does not fit below the largest certified level "
+            f"the ultimate set (V* <= {c_star:.6g}) does not fit below the largest certified level "
             f"{top:.6g} (limited by {what})"
         )
     region = INF if top == INF else ival.sqrt(iv(top) / lam_U).inf  # rho r2, or the joint box's
-    ult_y = (iv(r1_hi) / iv(lem.rho)).sup if lem.rho > 0 else INF  # ||y|| <= r1 / rho
-    ult_E = (iv(r1_hi) * ival.sqrt(2.0 * lam_U / kp_min)).sup  # ||E|| <= r1 sqrt(2 lambda_U / lambda_min(Kp))
-    level = lam_U * ival.sqr(iv(max(initial_error, r1_hi)))  # the invariant level of V*
+    C = iv(c_star)
+    ult_y = ival.sqrt(C / lam_L).sup  # ||y|| <= sqrt(c* / lambda_L)
+    ult_E = ival.sqrt(2.0 * C / kp_min).sup  # ||E|| <= sqrt(2 c* / lambda_min(Kp))
+    level = ival.max(C, lam_U * ival.sqr(iv(initial_error)))  # the invariant level of V*
     env_y = ival.sqrt(level / lam_L).sup  # ||y(t)|| <= sqrt(level / lambda_L)
     env_E = ival.sqrt(2.0 * level / kp_min).sup
     env_S = ival.sqrt(2.0 * level / iv(m1)).sup if m1 > 0 else INF
     covered = holds and level.sup < top
+    if covered and lem.plane is not None and not_finite(env_E=env_E, env_S=env_S) is None:
+        # a second argument on W = S'M S / 2 alone, with ||E|| <= envelope_E for all t (docs/math.md)
+        by_W = s_envelope(lem.plane, m1, env_E, env_S, initial_error)
+        if by_W is not None:
+            env_S = min(env_S, by_W)
     results = {"the ultimate bound on ||y||": ult_y, "the ultimate bound on ||E||": ult_E,
                "the envelope on ||y||": env_y, "the envelope on ||E||": env_E, "the envelope on ||S||": env_S,
                "the invariant level": level.sup}
@@ -149,6 +167,7 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
         r1=r1_hi,
         r2=r2_lo,
         level_max=top,
+        ultimate_level=c_star,
         region_y=region,
         ultimate_y=ult_y,
         ultimate_E=ult_E,

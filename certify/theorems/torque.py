@@ -16,7 +16,7 @@ from ..bounds.constants import Constants
 from ._verified import iv
 from .theorem1 import Theorem1
 
-__all__ = ["TorqueCheck", "torque_bound", "torque_check"]
+__all__ = ["TorqueCheck", "torque_bound", "torque_check", "torque_on_level"]
 
 
 def torque_bound(
@@ -86,10 +86,43 @@ class TorqueCheck:
     why: str | None
 
 
+#: arcs the quarter ellipse of the certified set is cut into for the torque bound (`torque_on_level`)
+ARCS = 48
+
+
+def torque_on_level(
+    constants: Constants, alpha: float, Kp: np.ndarray, Kv: np.ndarray, e_env: float, s_env: float,
+    s_cap: float | None = None, arcs: int = ARCS,
+) -> np.ndarray:
+    """Per-joint bounds on |T_i| over the set ``(||E|| / e_env)^2 + (||S|| / s_env)^2 <= 1`` (and
+    ``||S|| <= s_cap`` when given: a bound on ||S|| proven otherwise).
+
+    Theorem 1's invariant set ``{V* <= c}`` lies in that set (``V* >= lambda_min(Kp) ||E||^2 / 2 +
+    m1 ||S||^2 / 2``, with ``e_env``, ``s_env`` its envelopes), which is smaller than the box
+    ``||E|| <= e_env``, ``||S|| <= s_env``. The torque bound of `torque_bound` increases in both arguments,
+    so over the points ``(r e_env cos phi, r s_env sin phi)``, ``r <= 1``, with phi in ``[phi_k, phi_k+1]``
+    it is at most its value at ``(e_env cos phi_k, s_env sin phi_k+1)``; the largest over the arcs bounds
+    the whole set (cosines and sines enclosed in interval arithmetic, their upper ends used).
+    """
+    edges = ival.Interval(np.arange(arcs + 1) * 1.0, np.arange(arcs + 1) * 1.0) * (ival.Interval(
+        math.pi, math.pi) * 0.5 + ival.Interval(-1e-15, 1e-15)) / float(arcs)
+    cos_hi = np.minimum(ival.cos(edges).sup, 1.0)
+    sin_hi = np.minimum(ival.sin(edges).sup, 1.0)
+    best = np.full(len(Kp), -np.inf)
+    for k in range(arcs):
+        e = (iv(e_env) * iv(max(float(cos_hi[k]), 0.0))).sup
+        s = (iv(s_env) * iv(max(float(sin_hi[k + 1]), 0.0))).sup
+        if s_cap is not None:
+            s = min(s, s_cap)
+        best = np.maximum(best, torque_bound(constants, alpha, Kp, Kv, e, s))
+    return best
+
+
 def torque_check(
     constants: Constants, t1: Theorem1, Kp: np.ndarray, Kv: np.ndarray, limits: tuple[float, ...]
 ) -> TorqueCheck:
-    """The torque bound over Theorem 1's envelope (``||E|| <= envelope_E``, ``||S|| <= envelope_S``).
+    """The torque bound over Theorem 1's invariant set, inside the quarter ellipse its envelopes on ||E|| and
+    ||S|| span (`torque_on_level`).
 
     Parameters
     ----------
@@ -104,8 +137,11 @@ def torque_check(
     """
     e = t1.envelope_E if t1.envelope_E is not None else math.inf
     s = t1.envelope_S if t1.envelope_S is not None else math.inf
-    if math.isfinite(e) and math.isfinite(s):
-        tb = torque_bound(constants, t1.lemma.alpha, Kp, Kv, e, s)
+    m1 = constants.m1.bound
+    if math.isfinite(e) and math.isfinite(s) and t1.level is not None and m1 > 0:
+        # the ellipse's ||S|| semi-axis is V*'s own, sqrt(2 level / m1); envelope_S may be smaller (W's bound)
+        s_axis = max(ival.sqrt(2.0 * iv(t1.level) / iv(m1)).sup, s)
+        tb = torque_on_level(constants, t1.lemma.alpha, Kp, Kv, e, s_axis, s_cap=s)
         within = bool(np.all(np.isfinite(tb)) and np.all(tb <= np.array(limits)))
     else:
         tb, within = np.full(len(Kp), math.inf), False

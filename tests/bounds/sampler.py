@@ -25,6 +25,7 @@ import numpy as np
 from certify.bounds import Constants, operating_set
 from certify.model import control_torque
 from certify.theorems import Lemma
+from certify.theorems.levelset import vdot_plane, w_bound
 
 REL = 1e-6  # sampling slack, relative: the constants are sampled sups (best seen + polishing)
 ABS = 1e-12  # and absolute
@@ -327,6 +328,7 @@ def closed_loop(P: Problem, s: LoopState, at_rest: bool = False):
     V = 0.5 * quad(s.S, M, s.S) + 0.5 * EKE
     Vdot = quad(s.S, M, Sdot) + 0.5 * quad(s.S, Mdot, s.S) + np.einsum("...k,kj,...j->...", s.E, Kp, Edot)
     parts = {
+        "Wdot": quad(s.S, M, Sdot) + 0.5 * quad(s.S, Mdot, s.S),  # W = S' M S / 2
         "SMS": quad(s.S, M, s.S),
         "EKE": EKE,
         "damping": np.einsum("...k,kj,...j->...", s.S, Kv, s.S) + a * EKE,  # S' Kv S + alpha E' Kp E
@@ -356,6 +358,13 @@ def lyapunov_checks(P: Problem, s: LoopState) -> dict[str, np.ndarray]:
         "V_E": excess(0.5 * L.kp_min * nE * nE, V),  # V* >= lambda_min(Kp) ||E||^2 / 2
         "V_S": excess(0.5 * c.m1.bound * nS * nS, V),  # V* >= m1 ||S||^2 / 2
     }
+    if L.plane is not None:  # the plane bound V*dot <= P(||E||, ||S||), and W's for the bound on ||S||
+        pl = L.plane
+        damping = pl.alpha * pl.kp * nE * nE + pl.kv * nS * nS
+        out["16b_plane"] = excess(Vdot, vdot_plane(pl, nE, nS), scale=damping + abs(vdot_plane(pl, nE, nS)))
+        rhs_w = w_bound(pl, nE, nS)
+        out["Wdot"] = excess(parts["Wdot"], rhs_w, scale=pl.kv * nS * nS + abs(rhs_w))
+        out["V_U"] = excess(V, 0.5 * pl.m2 * nS * nS + 0.5 * pl.kp_top * nE * nE)  # V* <= V*_U(||E||, ||S||)
     return _masked(out, P.inside(q))
 
 

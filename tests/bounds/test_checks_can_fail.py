@@ -45,6 +45,18 @@ def _lemma(factor: float, *fields: str, betas: bool = False):
     return make
 
 
+def _plane(factor: float, *fields: str):
+    def make(P: Problem) -> Problem:
+        pl = P.lemma.plane
+        return P.with_lemma(plane=dataclasses.replace(pl, **{f: factor * getattr(pl, f) for f in fields}))
+
+    make.value = lambda P: 1.0 if P.lemma is not None and P.lemma.plane is not None else 0.0
+    return make
+
+
+_MODEL_ERROR = ("m3", "lambda3", "v_d", "c_u", "c_u_prime", "f_d", "g0")
+
+
 def _rest(factor: float):
     def make(P: Problem) -> Problem:
         return dataclasses.replace(P, rest=(factor * P.rest[0], P.rest[1]))
@@ -69,12 +81,19 @@ CASES = [
     ("13a betas halved", "lemma13", "13a", _lemma(0.5, "beta0", "beta1", "beta2", betas=True)),
     ("13b betas halved", "lemma13", "13b", _lemma(0.5, "beta3", "beta4", betas=True)),
     ("lambda_U shrunk 10%", "lyapunov", "16a_upper", _lemma(0.9, "lambda_U")),
-    # (16b) inherits (13)'s slack: on the Slotine-Li problems the worst sampled state sits 9-10 % inside it
-    # (measured: excess -0.088 and -0.098 at the true xi1), so a 10 % error is at the edge of what sampling
-    # can see there; 25 % is caught on every problem (excess >= 0.07 at 1.2 on each)
-    ("xi1 enlarged 25%", "lyapunov", "16b", _lemma(1.25, "xi1")),
+    # (16b) inherits (13)'s slack, and more at the large alphas the synthesis now picks (lambda2 m3 grows as
+    # alpha^2): the worst sampled state sits 10-36 % inside it (measured: excess -0.10 on planar2-payload,
+    # -0.24 on planar2-com-length, -0.36 on slotine-li-2link at the true xi1), so 25 % is not always seen;
+    # 50 % is (excess >= 0.05 on each)
+    ("xi1 enlarged 50%", "lyapunov", "16b", _lemma(1.5, "xi1")),
     ("xi0 dropped", "lyapunov", "16b", _lemma(0.0, "xi0")),
-    ("xi1* enlarged 10%", "rest", "16b_rest", _rest(1.1)),
+    # at rest too: slotine-li-2link's worst state sits 14 % inside (excess -0.136 at 1.1, -0.0003 at 1.25)
+    ("xi1* enlarged 50%", "rest", "16b_rest", _rest(1.5)),
+    # the plane bound and W's: their model-error part is (13)'s chain again, so it is halved as the betas are
+    ("plane: model error halved", "lyapunov", "16b_plane", _plane(0.5, *_MODEL_ERROR)),
+    ("plane: damping enlarged 25%", "lyapunov", "16b_plane", _plane(1.25, "kp", "kv")),
+    ("W: model error halved", "lyapunov", "Wdot", _plane(0.5, *_MODEL_ERROR)),
+    ("V*_U: m2 shrunk 10%", "lyapunov", "V_U", _plane(0.9, "m2", "kp_top")),
 ]
 
 

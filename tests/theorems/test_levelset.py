@@ -1,0 +1,128 @@
+"""The ultimate level in the (||E||, ||S||) plane and W's bound on ||S|| (`certify.theorems.levelset`),
+against dense floating-point grids, for coefficients drawn by hypothesis; each check also runs on a value made
+too small on purpose, and must fail there.
+
+The oracle is independent of the branch and bound: a plain grid of 801 x 801 points of the square, at each
+point P(e, s) >= 0 tested in floating point; the largest V*_U at such a point is a lower estimate of c*, which
+the enclosure must not fall below.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from certify.theorems.levelset import PlaneBound, s_envelope, ultimate_level, vdot_plane, w_bound
+
+GRID = 801
+
+
+def _floats(lo: float, hi: float) -> st.SearchStrategy[float]:
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+@st.composite
+def planes(draw) -> PlaneBound:
+    """Coefficients in the ranges the shipped problems span (and beyond), zeros included."""
+    maybe_zero = lambda lo, hi: st.one_of(st.just(0.0), _floats(lo, hi))  # noqa: E731
+    kp = draw(_floats(1.0, 5000.0))
+    return PlaneBound(
+        alpha=draw(_floats(0.05, 30.0)), kp=kp, kv=draw(_floats(1.0, 1000.0)),
+        kp_top=kp * draw(_floats(1.0, 3.0)), m2=draw(_floats(0.01, 20.0)), m3=draw(maybe_zero(0.0, 5.0)),
+        lambda3=draw(maybe_zero(0.0, 5.0)), v_d=draw(maybe_zero(0.0, 3.0)), c_u=draw(maybe_zero(0.0, 2.0)),
+        c_u_prime=draw(maybe_zero(0.0, 2.0)), f_d=draw(maybe_zero(0.0, 2.0)), g0=draw(maybe_zero(0.0, 20.0)),
+    )
+
+
+def _grid_sup(p: PlaneBound, r1: float) -> float:
+    """max V*_U over the grid points of the disc where P >= 0 (floating point)."""
+    x = np.linspace(0.0, r1, GRID)
+    e, s = np.meshgrid(x, x, indexing="ij")
+    ok = (vdot_plane(p, e, s) >= 0.0) & (e * e + s * s <= r1 * r1)
+    vu = 0.5 * p.m2 * s * s + 0.5 * p.kp_top * e * e
+    return float(np.max(np.where(ok, vu, 0.0)))
+
+
+def _r1(p: PlaneBound) -> float:
+    """A disc radius that holds the region where P >= 0 near the origin: a few times its reach."""
+    reach = (p.m3 * p.lambda3 + p.c_u_prime * p.v_d**2 + p.f_d * p.v_d + p.g0) / min(p.alpha * p.kp, p.kv)
+    return max(4.0 * reach, 1e-6)
+
+
+@settings(max_examples=60, deadline=None, database=None)
+@given(p=planes())
+def test_the_enclosure_is_never_below_a_dense_grid(p: PlaneBound):
+    r1 = _r1(p)
+    level = ultimate_level(p, r1)
+    seen = _grid_sup(p, r1)
+    assert level.level >= seen * (1 - 1e-12), (level, seen)
+    # and the answer is no larger than the whole square's V*_U (it means something)
+    assert level.level <= 0.5 * (p.m2 + p.kp_top) * r1 * r1 * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("factor", [0.9, 0.5])
+def test_the_grid_check_can_fail(factor: float):
+    """An enclosure made 10 % (or 50 %) too small is caught by the same grid on a payload-like plane."""
+    p = PlaneBound(0.25, 400.0, 100.0, 400.0, 1.96, 0.49, 0.5, 0.5, 0.166, 0.166, 0.0, 4.83)
+    r1 = _r1(p)
+    level = ultimate_level(p, r1).level
+    assert _grid_sup(p, r1) > factor * level
+    assert level <= _grid_sup(p, r1) * 1.01  # and it is tight: within 1 % of what the grid sees
+
+
+def test_the_plane_beats_the_ball_where_m2_is_small():
+    """At planar2-payload's constants and its old design (alpha 0.25, Kp 400 I, Kv 100 I), (16b)'s ball gave
+    ||E|| <= 0.0514 rad; the plane's level gives half of it."""
+    p = PlaneBound(0.2500042325162945, 400.0, 99.9999999, 400.0, 1.95609388998562, 0.48896867679955386,
+                   0.500499542641381, 0.500499542641381, 0.1658485667710872, 0.1658485667710872, 0.0,
+                   4.830864751780997)
+    level = ultimate_level(p, 0.05137487564349355)
+    assert level.converged
+    e = math.sqrt(2 * level.level / 400.0)
+    assert 0.0255 < e < 0.0259
+
+
+@settings(max_examples=60, deadline=None, database=None)
+@given(p=planes(), m1_frac=_floats(0.001, 1.0), e_env=_floats(1e-5, 0.5), s0=_floats(0.0, 0.5))
+def test_w_bound_is_negative_where_the_argument_needs_it(p: PlaneBound, m1_frac, e_env, s0):
+    """Where s_envelope proves ||S|| <= b: W decreases on the whole boundary interval it reasons about,
+    checked on a dense grid in floating point, and b >= s0 sqrt(m2 / m1) (W(0) is below the level)."""
+    m1 = p.m2 * m1_frac
+    s_env = 50.0 * (e_env + s0 + 1e-3) * math.sqrt(p.m2 / m1)
+    b = s_envelope(p, m1, e_env, s_env, s0)
+    if b is None:
+        return
+    ratio = math.sqrt(p.m2 / m1)
+    s_lo = b / ratio
+    assert s_lo >= s0 * (1 - 1e-12)
+    cap = min(b, s_env)
+    s = np.linspace(s_lo, cap, 2001)
+    assert np.all(w_bound(p, e_env, s) < 0.0)
+
+
+def test_the_w_check_can_fail():
+    """A bound on ||S|| made 30 % too small puts its own boundary where W may grow: the grid sees it."""
+    p = PlaneBound(4.0, 50.0, 200.0, 50.0, 8.2, 1.56, 1.69, 1.1, 0.5, 0.5, 0.0, 0.0)
+    m1, e_env, s0 = 0.113, 0.05, 0.0
+    b = s_envelope(p, m1, e_env, 100.0, s0)
+    assert b is not None
+    s_lo = 0.7 * b / math.sqrt(p.m2 / m1)
+    assert w_bound(p, e_env, s_lo) > 0.0
+
+
+def test_no_model_error_gives_the_origin():
+    p = PlaneBound(1.0, 10.0, 10.0, 10.0, 1.0, *([0.0] * 7))
+    assert ultimate_level(p, 1.0).level <= 1e-10
+
+
+def test_a_budget_that_runs_out_still_bounds():
+    p = PlaneBound(0.25, 400.0, 100.0, 400.0, 1.96, 0.49, 0.5, 0.5, 0.166, 0.166, 0.0, 4.83)
+    r1 = _r1(p)
+    short = ultimate_level(p, r1, budget=50)
+    assert not short.converged
+    assert short.level >= ultimate_level(p, r1).level
+    assert short.level >= _grid_sup(p, r1)
