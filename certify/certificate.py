@@ -60,7 +60,7 @@ DESIGN_FIELDS: dict[str, tuple[str, bool]] = {
 }
 THEOREM1_KEYS = tuple(DESIGN_FIELDS)
 # "synthesis"'s objective: of synthesized gains, of gains the spec gives
-OBJECTIVES = ("maximise the verified margin xi1 of Theorem 1 over alpha and symmetric Kp, Kv",
+OBJECTIVES = ("minimise the verified ultimate bound on ||E|| of Theorem 1 over alpha and symmetric Kp, Kv",
               "none: the spec gives the gains, which are re-checked, not synthesized")
 BASELINE_KEYS = ("xi1", "holds", "ultimate_bound_E", "region_of_attraction_y")
 # "theorem2"'s numbers at rest: key -> the attribute of `certify.theorems.Asymptotic` (all null when Theorem 2

@@ -6,6 +6,7 @@ import numpy as np
 
 from certify.pipeline import run
 from certify.spec import parse_spec
+from certify.synthesis import evaluate_design
 from tests.conftest import ROOT
 
 VERTICAL_P2P = """
@@ -40,15 +41,21 @@ def test_given_gains_and_alpha_are_used_as_given():
 def test_given_gains_without_alpha_search_alpha():
     text = (ROOT / "problems" / "planar2-payload.yaml").read_text().replace(
         "  alpha_range: [0.1, 50.0]",
-        "  alpha_range: [0.1, 5.0]\n  Kp: [[300, 0], [0, 300]]\n  Kv: [[60, 0], [0, 60]]",
+        "  alpha_range: [0.1, 50.0]\n  Kp: [[300, 0], [0, 300]]\n  Kv: [[60, 0], [0, 60]]",
     )
     out = run(parse_spec(text, "given.yaml"), fast=True)
-    assert out.design.source == "given" and 0.1 <= out.design.alpha <= 5.0
+    assert out.design.source == "given" and 0.1 <= out.design.alpha <= 50.0
     assert len(out.search) > 10
-    best = max(p.xi1 for p in out.search)
-    assert out.design.lemma.xi1 == best  # the best alpha tried is the one reported
-    # s3 = min(300 alpha, 60) peaks at alpha = 0.2
-    assert abs(out.design.alpha - 0.2) < 0.02
+    lim, Kp, Kv = out.spec.controller.limits, out.design.Kp, out.design.Kv
+    tried = [evaluate_design(out.constants, p.alpha, Kp, Kv, out.spec.initial_error, lim, "given")
+             for p in out.search]
+    best = min(d.ultimate.ultimate_E for d in tried if d.ok)
+    assert out.design.ok and out.design.ultimate.ultimate_E == best  # the best alpha tried is reported
+    # beyond it the bound falls further, but the region of attraction no longer covers initial_error
+    assert any(not d.ok and d.ultimate.holds and d.alpha > out.design.alpha for d in tried)
+    # s3 = min(300 alpha, 60) stops growing at alpha = 0.2, but the ultimate bound keeps falling with alpha
+    # (alpha E'Kp E grows) until the terms in alpha^2 m3 take over: inside the range, well above 0.2
+    assert 1.0 < out.design.alpha < 49.0
 
 
 def test_measured_gravity_makes_theorem2_applicable():

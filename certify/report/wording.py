@@ -210,17 +210,21 @@ def gap(c: dict, lower: bool = False) -> str:
 
 
 def gain_sentence(t1: dict | None, base: dict, esc: Callable[[str], str] = str) -> str:
-    """The comparison with [6] in one sentence; ``esc`` escapes the embedded reason for the report's
-    format."""
+    """The comparison with [6] in one sentence, on what the synthesis minimises (the certified ultimate bound
+    on ||E||); ``esc`` escapes the embedded reason for the report's format."""
     if t1 is None or t1["xi1"] is None:
         return "No design here, so no comparison."
     if base.get("xi1") is None:
         return (f"[6]'s restrictions admit no design here ({esc(base.get('reason') or '')}); "
                 "the addendum's freedom gives one.")
-    ratio = t1["xi1"] / base["xi1"] if base["xi1"] > 0 else float("inf")
+    ours, theirs = t1.get("ultimate_bound_E"), base.get("ultimate_bound_E")
+    if ours is None or theirs is None:
+        return "Theorem 1 does not hold for one of the two designs, so their ultimate bounds do not compare."
+    ratio = theirs / ours if ours > 0 else float("inf")
     if ratio <= 1.0 + 1e-6:
         return (
             "Here the addendum gains nothing measurable: the best alpha is below 1 and, with spectral gain "
-            "limits, scalar gains already maximise xi1."
+            "limits, scalar gains already do best."
         )
-    return f"The addendum's freedom (alpha >= 1, matrix gains) raises the margin xi1 by a factor {ratio:.3g}."
+    return (f"The addendum's freedom (alpha >= 1, matrix gains) lowers the certified ultimate bound on ||E|| "
+            f"by a factor {ratio:.3g}.")

@@ -1,12 +1,14 @@
 """Gain synthesis: an outer search over alpha around the SDPs of `certify.synthesis.sdp`.
 
-For each alpha the SDP maximises ``t <= s3``; the margin ``xi1 = s3 - beta3 - lambda2 m3 - beta1`` (16b)
-is then evaluated in verified arithmetic on the re-checked gains, so the search compares proven margins,
-never solver values. The alpha search is a log-spaced grid over ``alpha_range`` refined by golden-section
-search around the best grid point (xi1 is concave-like in alpha, but the grid keeps a kink or a second
-peak from fooling the refinement). With torque limits, the certified set that the torque constraint
-depends on is itself a function of the gains: a fixed-point iteration on (||E||, ||S||) bounds runs at
-each alpha, and only designs whose own envelope meets the limits are kept.
+For each alpha the SDP maximises ``t <= s3``; Theorem 1 (its margin ``xi1 = s3 - beta3 - lambda2 m3 - beta1``
+(16b) and its ultimate bound on ||E||) is then evaluated in verified arithmetic on the re-checked gains, so
+the search compares proven bounds, never solver values. It minimises the ultimate bound on ||E||: at the gain
+caps, a larger alpha shrinks it (the damping alpha E'Kp E grows) long after xi1, which only sees min(alpha
+lambda_min(Kp), lambda_min(Kv)), has stopped growing. The alpha search is a log-spaced grid over
+``alpha_range`` refined by golden-section search around the best grid point (the bound is unimodal-like in
+alpha, but the grid keeps a kink or a second peak from fooling the refinement). With torque limits, the
+certified set that the torque constraint depends on is itself a function of the gains: a fixed-point iteration
+on (||E||, ||S||) bounds runs at each alpha, and only designs whose own envelope meets the limits are kept.
 """
 
 from __future__ import annotations
@@ -99,18 +101,27 @@ def evaluate_design(
     return Design(alpha, Kp, Kv, source, t1, torque, rc)
 
 
+def _ultimate_E(d: Design) -> float:
+    return d.ultimate.ultimate_E if d.ultimate.holds and d.ultimate.ultimate_E is not None else math.inf
+
+
 def _rank(d: Design | None) -> tuple:
-    """Designs compare by: certifies everything, then Theorem 1 holds, then margin xi1."""
+    """Designs compare by: certifies everything, then Theorem 1 holds, then the smaller verified ultimate
+    bound on ||E|| (what a tracking requirement names), then the margin xi1."""
     if d is None:
-        return (False, False, -math.inf)
-    return (d.ok, d.ultimate.holds, d.lemma.xi1)
+        return (False, False, -math.inf, -math.inf)
+    return (d.ok, d.ultimate.holds, -_ultimate_E(d), d.lemma.xi1)
 
 
 def _score(d: Design | None) -> float:
-    """What the alpha search maximises: xi1 of designs that certify, far above any that do not."""
+    """What the alpha search maximises: minus the ultimate bound on ||E|| (a log, so that golden section
+    sees the same shape at every scale) of designs that certify, far above the margin xi1 of any that do
+    not (which leads the search towards designs that hold)."""
     if d is None:
         return -math.inf
-    return d.lemma.xi1 if d.ok else d.lemma.xi1 - 1e12
+    if d.ok and math.isfinite(_ultimate_E(d)) and _ultimate_E(d) > 0:
+        return -math.log(_ultimate_E(d))
+    return d.lemma.xi1 - 1e12
 
 
 def _finish(
@@ -137,7 +148,7 @@ def _at_alpha(
         if first.status != "ok":
             return None, first.detail or first.status
         designs = [_finish(c, constants, alpha, limits, initial_error) for c in candidates or [first]]
-        best = max(designs, key=lambda d: (_rank(d), -(d.ultimate.ultimate_E or math.inf) if d else 0))
+        best = max(designs, key=_rank)
         return best, "ok" if best is not None else "re-check failed"
     # torque limits: fixed point on the envelope (e, s) the torque constraint is posed on
     zero = np.zeros((problem.n, problem.n))
@@ -215,7 +226,7 @@ def synthesize(
     grid: int = 33,
     progress: Progress | None = None,
 ) -> tuple[Design | None, tuple[AlphaPoint, ...]]:
-    """Maximise the verified margin xi1 over alpha and the gains (MATH.md section 5).
+    """Minimise the verified ultimate bound on ||E|| over alpha and the gains (docs/math.md, gain synthesis).
 
     Parameters
     ----------
@@ -264,7 +275,7 @@ def synthesize(
                 + "; ".join(sorted({p.status for p in points.values()}))
             )
         return None, tuple(points[a] for a in sorted(points))
-    best = max(designs.values(), key=lambda d: (_rank(d), -(d.ultimate.ultimate_E or math.inf)))
+    best = max(designs.values(), key=_rank)
     return best, tuple(points[a] for a in sorted(points))
 
 
@@ -292,7 +303,7 @@ def best_alpha_for_gains(
     k = int(np.argmax(vals))
     if len(alphas) > 1:
         _golden(score, float(alphas[max(k - 1, 0)]), float(alphas[min(k + 1, len(alphas) - 1)]))
-    best = max(points.values(), key=lambda d: (_rank(d), -(d.ultimate.ultimate_E or math.inf)))
+    best = max(points.values(), key=_rank)
     pts = tuple(
         AlphaPoint(a, d.lemma.xi1, d.ultimate.ultimate_E, "ok") for a, d in sorted(points.items())
     )

@@ -19,18 +19,19 @@ from tests.conftest import fast_outcome
 
 
 def _grid_best_scalar(out, alphas, steps=15):
-    """Best verified xi1 of scalar designs (Kp = p I, Kv = v I) over a grid, at each alpha."""
+    """Smallest verified ultimate bound on ||E|| of scalar designs (Kp = p I, Kv = v I) that certify, over a
+    grid, at each alpha (inf where none certifies)."""
     spec, c = out.spec, out.constants
     lim = spec.controller.limits
     n = spec.robot.n
     best = {}
     for a in alphas:
-        top = -np.inf
+        top = np.inf
         for p in np.linspace(lim.kp_max / steps, lim.kp_max, steps):
             for v in np.linspace(lim.kv_max / steps, lim.kv_max, steps):
                 d = evaluate_design(c, a, p * np.eye(n), v * np.eye(n), spec.initial_error, lim, "grid")
                 if d.ok:
-                    top = max(top, d.lemma.xi1)
+                    top = min(top, d.ultimate.ultimate_E)
         best[a] = top
     return best
 
@@ -46,9 +47,9 @@ def test_sdp_never_loses_to_grid_search(problem):
     finite = [v for v in grid.values() if np.isfinite(v)]
     if not finite:
         pytest.skip("no scalar design certifies at any grid alpha")
-    best_grid = max(finite)
-    # the synthesized margin is at least the best grid design's, up to the SDP's solve tolerance
-    assert out.design.lemma.xi1 >= best_grid - 1e-5 * max(1.0, abs(best_grid))
+    best_grid = min(finite)
+    # the synthesized ultimate bound is at most the best grid design's, up to the SDP's solve tolerance
+    assert out.design.ultimate.ultimate_E <= best_grid * (1 + 1e-5)
 
 
 def test_sdp_at_fixed_alpha_matches_closed_form():
