@@ -57,6 +57,7 @@ DESIGN_FIELDS: dict[str, tuple[str, bool]] = {
     "level": ("ultimate.level", False),
     "level_max": ("ultimate.level_max", False),
     "ultimate_level": ("ultimate.ultimate_level", True),
+    "ultimate_bound_E_16b": ("ultimate.ultimate_E_16b", True),
 }
 THEOREM1_KEYS = tuple(DESIGN_FIELDS)
 # "synthesis"'s objective: of synthesized gains, of gains the spec gives

@@ -139,6 +139,15 @@ def _constants(cert: dict) -> list[str]:
     return L
 
 
+def _ultimate_how(t1: dict) -> str:
+    """Where the ultimate bound comes from, beside what (16b)'s ball alone gives (absent in old
+    certificates)."""
+    if t1.get("ultimate_level") is None or t1.get("ultimate_bound_E_16b") is None:
+        return ""
+    return (f" (from the level V* <= {num(t1['ultimate_level'])} of the (||E||, ||S||) plane; (16b)'s ball "
+            f"alone gives ||E|| <= {num(t1['ultimate_bound_E_16b'])} rad)")
+
+
 def _theorem1(cert: dict) -> list[str]:
     t1 = cert.get("theorem1")
     if t1 is None:
@@ -153,7 +162,7 @@ def _theorem1(cert: dict) -> list[str]:
     L.append(f"- lambda_L = {num(t1['lambda_L'], 6)}, lambda_U = {num(t1['lambda_U'], 6)} (16a)")
     L.append(f"- **holds: {num(t1['holds'])}**")
     L.append(f"- ultimate bound: ||E|| <= **{num(t1['ultimate_bound_E'])} rad**, "
-             f"||y|| <= {num(t1['ultimate_bound_y'])}")
+             f"||y|| <= {num(t1['ultimate_bound_y'])}{_ultimate_how(t1)}")
     L.append(f"- region of attraction: ||y(0)|| < {num(t1['region_of_attraction_y'])}; initial_error "
              f"{num(cert.get('initial_error'))} covered: {num(t1['initial_error_covered'])}")
     L.append(f"- envelope for all t: ||y(t)|| <= {num(t1['envelope_y'])}")

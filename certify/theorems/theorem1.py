@@ -39,7 +39,8 @@ class Theorem1:
         r2 = inf when xi2 = 0)
     level_max : the largest certified level of V*, J; region_y : ``sqrt(level_max / lambda_U)``, the
         region of attraction in ``||y||``
-    ultimate_level : c*, J
+    ultimate_level : c*, J; ultimate_E_16b : the ultimate bound on ||E|| of (16b)'s ball alone,
+        ``r1 sqrt(2 lambda_U / lambda_min(Kp))``, rad (what the paper's own bound gives, for comparison)
     ultimate_y : ``sqrt(c* / lambda_L)``; ultimate_E : ``sqrt(2 c* / lambda_min(Kp))``, rad
     envelope_y, envelope_E, envelope_S : bounds on ||y||, ||E||, ||S|| for all t, from the invariant level
         ``level = max(c*, lambda_U initial_error^2)``
@@ -53,6 +54,7 @@ class Theorem1:
     r2: float | None
     level_max: float | None
     ultimate_level: float | None
+    ultimate_E_16b: float | None
     region_y: float | None
     ultimate_y: float | None
     ultimate_E: float | None
@@ -66,7 +68,7 @@ class Theorem1:
 def _not_proven(lem: Lemma, reason: str) -> Theorem1:
     """Theorem 1 does not hold, for ``reason``: no root, region, bound or envelope."""
     return Theorem1(lem, False, (reason,), None, None, None, None, None, None, None, None, None, None, None,
-                    False)
+                    None, False)
 
 
 def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theorem1:
@@ -142,6 +144,7 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
     C = iv(c_star)
     ult_y = ival.sqrt(C / lam_L).sup  # ||y|| <= sqrt(c* / lambda_L)
     ult_E = ival.sqrt(2.0 * C / kp_min).sup  # ||E|| <= sqrt(2 c* / lambda_min(Kp))
+    ult_E_16b = (iv(r1_hi) * ival.sqrt(2.0 * lam_U / kp_min)).sup  # (16b)'s ball alone
     level = ival.max(C, lam_U * ival.sqr(iv(initial_error)))  # the invariant level of V*
     env_y = ival.sqrt(level / lam_L).sup  # ||y(t)|| <= sqrt(level / lambda_L)
     env_E = ival.sqrt(2.0 * level / kp_min).sup
@@ -153,6 +156,7 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
         if by_W is not None:
             env_S = min(env_S, by_W)
     results = {"the ultimate bound on ||y||": ult_y, "the ultimate bound on ||E||": ult_E,
+               "(16b)'s ultimate bound on ||E||": ult_E_16b,
                "the envelope on ||y||": env_y, "the envelope on ||E||": env_E, "the envelope on ||S||": env_S,
                "the invariant level": level.sup}
     bad = not_finite(**results)
@@ -168,6 +172,7 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
         r2=r2_lo,
         level_max=top,
         ultimate_level=c_star,
+        ultimate_E_16b=ult_E_16b,
         region_y=region,
         ultimate_y=ult_y,
         ultimate_E=ult_E,
