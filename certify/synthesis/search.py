@@ -105,22 +105,34 @@ def _ultimate_E(d: Design) -> float:
     return d.ultimate.ultimate_E if d.ultimate.holds and d.ultimate.ultimate_E is not None else math.inf
 
 
+#: a design whose invariant level uses at most this share of the largest certified level keeps room around
+#: initial_error (its region of attraction is at least 1 / sqrt(ROOM) = 1.05 times initial_error): the
+#: search prefers such designs, so that the optimum does not sit where a gain rounded in the last digit
+#: no longer covers the initial error
+ROOM = 0.9
+
+
+def _roomy(d: Design) -> bool:
+    t = d.ultimate
+    return t.level is not None and t.level_max is not None and t.level <= ROOM * t.level_max
+
+
 def _rank(d: Design | None) -> tuple:
-    """Designs compare by: certifies everything, then Theorem 1 holds, then the smaller verified ultimate
-    bound on ||E|| (what a tracking requirement names), then the margin xi1."""
+    """Designs compare by: certifies everything, then Theorem 1 holds, then room around initial_error, then
+    the smaller verified ultimate bound on ||E|| (what a tracking requirement names), then the margin xi1."""
     if d is None:
-        return (False, False, -math.inf, -math.inf)
-    return (d.ok, d.ultimate.holds, -_ultimate_E(d), d.lemma.xi1)
+        return (False, False, False, -math.inf, -math.inf)
+    return (d.ok, d.ultimate.holds, d.ok and _roomy(d), -_ultimate_E(d), d.lemma.xi1)
 
 
 def _score(d: Design | None) -> float:
-    """What the alpha search maximises: minus the ultimate bound on ||E|| (a log, so that golden section
-    sees the same shape at every scale) of designs that certify, far above the margin xi1 of any that do
-    not (which leads the search towards designs that hold)."""
+    """What the alpha search maximises: minus the log of the ultimate bound on ||E|| of designs that certify
+    (lowered by 1e6 where they leave no room around initial_error), far above the margin xi1 of any that
+    do not (which leads the search towards designs that hold)."""
     if d is None:
         return -math.inf
     if d.ok and math.isfinite(_ultimate_E(d)) and _ultimate_E(d) > 0:
-        return -math.log(_ultimate_E(d))
+        return -math.log(_ultimate_E(d)) - (0.0 if _roomy(d) else 1e6)
     return d.lemma.xi1 - 1e12
 
 
