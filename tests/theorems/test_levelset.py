@@ -101,7 +101,10 @@ def test_w_bound_is_negative_where_the_argument_needs_it(p: PlaneBound, m1_frac,
     assert s_lo >= s0 * (1 - 1e-12)
     cap = min(b, s_env)
     s = np.linspace(s_lo, cap, 2001)
-    assert np.all(w_bound(p, e_env, s) < 0.0)
+    # s_lo may sit at phi's root to the last bit (the proof decides it in intervals): relative slack 1e-9
+    wb = w_bound(p, e_env, s)
+    scale = 2.0 * p.kv * s * s + wb  # kv s^2 + s (kp_top e + h): the sizes of the terms
+    assert np.all(wb <= 1e-9 * scale)
 
 
 def test_the_w_check_can_fail():
@@ -126,3 +129,46 @@ def test_a_budget_that_runs_out_still_bounds():
     assert not short.converged
     assert short.level >= ultimate_level(p, r1).level
     assert short.level >= _grid_sup(p, r1)
+
+
+# ---- the torque bound over the certified ellipse (certify.theorems.torque.torque_on_level) ---------------
+@pytest.fixture(scope="module")
+def torque_case():
+    from tests.conftest import fast_outcome
+
+    out = fast_outcome("slotine-li-torque")
+    return out.constants, out.design
+
+
+@settings(max_examples=80, deadline=None, database=None)
+@given(r=_floats(0.0, 1.0), phi=_floats(0.0, math.pi / 2), cap=_floats(0.05, 1.5))
+def test_the_ellipse_bound_covers_every_point_of_the_ellipse(torque_case, r, phi, cap):
+    """torque_bound at any (e, s) of the quarter ellipse (and below the cap on ||S||) is at most
+    torque_on_level's bound, per joint."""
+    from certify.theorems.torque import torque_bound, torque_on_level
+
+    c, d = torque_case
+    e_env, s_axis = 0.05, 1.0
+    s_cap = s_axis * cap
+    e, s = r * e_env * math.cos(phi), min(r * s_axis * math.sin(phi), s_cap)
+    inner = torque_bound(c, d.alpha, d.Kp, d.Kv, e, s)
+    outer = torque_on_level(c, d.alpha, d.Kp, d.Kv, e_env, s_axis, s_cap=s_cap)
+    assert np.all(inner <= outer * (1 + 1e-12))
+
+
+def test_the_ellipse_check_can_fail(torque_case):
+    """The box corner (e_env, s_axis) lies outside the ellipse: its torque exceeds the ellipse's bound, so the
+    check above would catch a bound that used the box, and the ellipse is measurably tighter than the box."""
+    from certify.theorems.torque import torque_bound, torque_on_level
+
+    c, d = torque_case
+    corner = torque_bound(c, d.alpha, d.Kp, d.Kv, 0.05, 1.0)
+    ellipse = torque_on_level(c, d.alpha, d.Kp, d.Kv, 0.05, 1.0)
+    assert np.all(ellipse < corner)
+    # a bound that took each arc's sine at its left end (4 arcs) misses the top of the ellipse, and the points
+    # the property test draws there see it
+    arcs = [k * math.pi / 8 for k in range(4)]
+    wrong = np.max([torque_bound(c, d.alpha, d.Kp, d.Kv, 0.05 * math.cos(a), math.sin(a)) for a in arcs],
+                   axis=0)
+    top = torque_bound(c, d.alpha, d.Kp, d.Kv, 0.0, 1.0)
+    assert np.any(top > wrong) and np.all(top <= ellipse)
