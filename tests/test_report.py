@@ -195,12 +195,23 @@ def test_an_optimum_on_a_limit_of_the_search_is_said():
     assert said in render_markdown(cert) and said in render_html(html_data(cert))
     inside = copy.deepcopy(cert)
     inside["synthesis"]["recheck"].update(kp_limit_margin=10.0, kv_limit_margin=1e-3)
+    inside["theorem1"]["level"] = 0.5 * inside["theorem1"]["level_max"]
     assert on_limits(inside) is None
     low = copy.deepcopy(inside)
     low["controller"]["alpha"] = min(p["alpha"] for p in low["synthesis"]["alpha_search"])
     assert on_limits(low) == ("The optimum sits on a limit of the search (alpha at the lower end of "
                               "alpha_range): the synthesis cannot look past it, so a wider limit may give a "
-                              "larger margin")
+                              "smaller ultimate bound")
+    # the room kept around initial_error, the region itself, and a torque limit, when they bind
+    room = copy.deepcopy(inside)
+    room["theorem1"]["level"] = 0.9 * room["theorem1"]["level_max"]
+    assert "the room kept around initial_error" in on_limits(room)
+    edge = copy.deepcopy(inside)
+    edge["theorem1"]["level"] = edge["theorem1"]["level_max"]
+    assert "initial_error only just inside the region of attraction" in on_limits(edge)
+    torque = copy.deepcopy(inside)
+    torque["theorem1"]["torque"] = {"limits": [10.0, 5.0], "bound": [3.0, 4.9999]}
+    assert "(the torque limit of joint 2)" in on_limits(torque)
     given = copy.deepcopy(cert)
     given["controller"]["source"] = "given"
     assert on_limits(given) is None

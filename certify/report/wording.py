@@ -40,11 +40,17 @@ def required_tracking_error(cert: dict) -> float | None:
 LIMIT_REL = 1e-6  # a margin this small against the gain, or an alpha this close to an end, is "on" it
 
 
+#: the share of the largest certified level a synthesized design's invariant level keeps below
+#: (`certify.synthesis.search.ROOM`, restated: the report reads only the certificate)
+ROOM = 0.9
+
+
 def on_limits(cert: dict) -> str | None:
     """When the synthesized optimum sits on a bound of its search (a gain limit, an end of the alpha values
     tried, which span alpha_range), the sentence that says so; None when it is inside, or the gains were
-    given. Only the certificate's numbers: the re-check's margins kp_max - lambda_max(Kp) and kv_max -
-    lambda_max(Kv), the gains, and the alpha search."""
+    given. Also the region of attraction (the room kept around initial_error) and the torque limits where
+    they bind. Only the certificate's numbers: the re-check's margins kp_max - lambda_max(Kp) and kv_max -
+    lambda_max(Kv), the gains, the alpha search, Theorem 1's levels and its torque bound."""
     syn, ctrl = cert.get("synthesis"), cert.get("controller")
     if not syn or not ctrl or ctrl.get("source") != "synthesized":
         return None
@@ -61,10 +67,22 @@ def on_limits(cert: dict) -> str | None:
             hits.append("alpha at the lower end of alpha_range")
         elif math.isclose(ctrl["alpha"], max(alphas), rel_tol=LIMIT_REL):
             hits.append("alpha at the upper end of alpha_range")
+    t1 = cert.get("theorem1") or {}
+    level, top = t1.get("level"), t1.get("level_max")
+    if level is not None and top:
+        if level >= (1 - LIMIT_REL) * top:
+            hits.append("initial_error only just inside the region of attraction")
+        elif level >= (1 - 1e-3) * ROOM * top:
+            hits.append(f"the room kept around initial_error: the invariant level is {ROOM:g} of the largest "
+                        "certified level")
+    tq = t1.get("torque") or {}
+    for i, (b, lim) in enumerate(zip(tq.get("bound") or [], tq.get("limits") or [], strict=False)):
+        if b is not None and lim and b >= (1 - 1e-3) * lim:
+            hits.append(f"the torque limit of joint {i + 1}")
     if not hits:
         return None
     return (f"The optimum sits on a limit of the search ({', '.join(hits)}): the synthesis cannot look past "
-            "it, so a wider limit may give a larger margin")
+            "it, so a wider limit may give a smaller ultimate bound")
 
 
 def gate(cert: dict) -> tuple[str, str]:
