@@ -20,7 +20,8 @@ Layout (all keys required; numbers finite)::
     theta: (P,) true parameters, named by theta_names (the spec's parameter box layout)
     y0: (2n,) initial error [E0; S0]; adversarial_friction: bool
     controller: {alpha, Kp (n, n), Kv (n, n)}
-    bounds: {lambda_L, lambda_U, r1, ultimate_bound_E, rest_time (s or null), torque ((n,) N m or null)}
+    bounds: {lambda_L, lambda_U, r1, ultimate_bound_E, rest_time (s or null), torque ((n,) N m or null),
+            ultimate_level (J; optional: written since issue 13, without it the level is lambda_U r1^2)}
 """
 
 from __future__ import annotations
@@ -64,8 +65,10 @@ class Counterexample:
 
     theta : (P,) true parameters; theta_names : (P,) their key paths; y0 : (2n,) rad, rad/s;
     Kp, Kv : (n, n); lambda_L, lambda_U : bounds of V* (15); r1 : the ultimate radius; ultimate_bound_E :
-    rad; rest_time : s (Theorem 2) or None; torque : (n,) N m or None. ``source`` is the file it was read
-    from ("" when built in memory): a relative ``spec`` is taken beside it.
+    rad; rest_time : s (Theorem 2) or None; torque : (n,) N m or None; ultimate_level : J, the level c* of
+    V*'s ultimate set the run's invariant level is taken from (``max(V*(0), c*)``; None in a file written
+    before it existed: then ``lambda_U r1^2``, as then). ``source`` is the file it was read from ("" when
+    built in memory): a relative ``spec`` is taken beside it.
     """
 
     spec: str
@@ -86,6 +89,7 @@ class Counterexample:
     rest_time: float | None
     torque: tuple[float, ...] | None
     source: str = ""
+    ultimate_level: float | None = None
 
     @property
     def n(self) -> int:
@@ -117,6 +121,7 @@ class Counterexample:
                 "lambda_L": self.lambda_L, "lambda_U": self.lambda_U, "r1": self.r1,
                 "ultimate_bound_E": self.ultimate_bound_E, "rest_time": self.rest_time,
                 "torque": list(self.torque) if self.torque is not None else None,
+                **({} if self.ultimate_level is None else {"ultimate_level": self.ultimate_level}),
             },
         }
 
@@ -150,6 +155,7 @@ def counterexample(outcome: Outcome, spec_path: str) -> Counterexample:
         ultimate_bound_E=float(b.ultimate_E),
         rest_time=float(b.rest_time) if b.rest_time is not None else None,
         torque=floats(b.torque) if b.torque is not None else None,
+        ultimate_level=float(b.ultimate_level) if b.ultimate_level is not None else None,
     )
 
 
@@ -194,16 +200,16 @@ class _Checker:
             return x
         return ...
 
-    def obj(self, x: object, path: str, keys: tuple[str, ...]) -> dict:
+    def obj(self, x: object, path: str, keys: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict:
         if not isinstance(x, dict):
             self.fail(path, f"expected an object with keys {', '.join(keys)}, got {_kind(x)}")
         for k in keys:
             if k not in x:
                 self.fail(f"{path}.{k}" if path else k, "missing: every v1 counterexample has it")
         for k in x:
-            if k not in keys:
-                self.fail(path,
-                          f"unknown key {repr(k)[:40]} (a v1 counterexample has only {', '.join(keys)})")
+            if k not in keys + optional:
+                self.fail(path, f"unknown key {repr(k)[:40]} (a v1 counterexample has only "
+                                f"{', '.join(keys + optional)})")
         return x
 
     def number(
@@ -275,6 +281,7 @@ _TOP = ("schema", "spec", "spec_sha256", "run", "violation", "theta", "theta_nam
         "adversarial_friction", "controller", "bounds")
 _CONTROLLER = ("alpha", "Kp", "Kv")
 _BOUNDS = ("lambda_L", "lambda_U", "r1", "ultimate_bound_E", "rest_time", "torque")
+_BOUNDS_OPTIONAL = ("ultimate_level",)  # written since issue 13; a file without it is held to lambda_U r1^2
 
 
 def load_counterexample(path: str | os.PathLike[str]) -> Counterexample:
@@ -346,7 +353,7 @@ def _validate(doc: object, file: str) -> Counterexample:
         c.fail("y0", f"||y0|| exceeds {INITIAL_ERROR:g}, the largest initial_error a spec may have", ny)
     adversarial = c.boolean(doc["adversarial_friction"], "adversarial_friction")
 
-    b = c.obj(doc["bounds"], "bounds", _BOUNDS)
+    b = c.obj(doc["bounds"], "bounds", _BOUNDS, _BOUNDS_OPTIONAL)
     lam_L, lam_U, r1, ult = (
         c.number(b[k], f"bounds.{k}", positive=True)
         for k in ("lambda_L", "lambda_U", "r1", "ultimate_bound_E")
@@ -359,8 +366,11 @@ def _validate(doc: object, file: str) -> Counterexample:
     torque = None
     if b["torque"] is not None:
         torque = c.vector(b["torque"], "bounds.torque", n, lambda v, p: c.number(v, p, positive=True))
+    level = None
+    if "ultimate_level" in b:
+        level = c.number(b["ultimate_level"], "bounds.ultimate_level", 0.0, BIG)
     return Counterexample(spec, sha, run, violation, theta, names, y0, adversarial, alpha, Kp, Kv, lam_L,
-                          lam_U, r1, ult, rest, torque, file)
+                          lam_U, r1, ult, rest, torque, file, level)
 
 
 # ---- replaying ---------------------------------------------------------------------------------------------
@@ -453,7 +463,7 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
 
     bounds = Bounds(alpha=cx.alpha, Kp=np.array(cx.Kp), Kv=np.array(cx.Kv), lambda_L=cx.lambda_L,
                     lambda_U=cx.lambda_U, r1=cx.r1, ultimate_E=cx.ultimate_bound_E, rest_time=cx.rest_time,
-                    torque=cx.torque)
+                    torque=cx.torque, ultimate_level=cx.ultimate_level)
     loop = ClosedLoop.of(spec, arm, traj, bounds)
     saved = RunSpec(cx.run, np.array(cx.theta), np.array(cx.y0), cx.adversarial_friction)
     return ReplayResult(cx, simulate(loop, saved), loop.duration, changed)

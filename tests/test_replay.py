@@ -343,3 +343,15 @@ def test_the_writer_and_the_reader_agree(tmp_path, saved):
     p.write_text(dumps(cx))
     back = load_counterexample(p)
     assert back.to_json() == cx and back.source == str(p)
+
+
+def test_the_ultimate_level_is_written_and_a_file_without_it_is_held_to_the_ball(tmp_path, saved):
+    """Since issue 13 a counterexample carries bounds.ultimate_level (the run's invariant level is
+    max(V*(0), c*)); one written before, without it, still loads and is held to lambda_U r1^2; a wrong
+    value is refused with its key path."""
+    _, _, cx, true = saved
+    assert cx["bounds"]["ultimate_level"] == true.ultimate_level
+    old = load_counterexample(_write(tmp_path, _edit(cx, "bounds.ultimate_level", DELETE), "old.json"))
+    assert old.ultimate_level is None and "ultimate_level" not in old.to_json()["bounds"]
+    r = _replay(str(_write(tmp_path, _edit(cx, "bounds.ultimate_level", -1.0), "neg.json")))
+    assert r.returncode == 2 and "bounds.ultimate_level" in r.stderr, r.stdout + r.stderr

@@ -18,8 +18,9 @@ failure, has not violated anything: it leaves the campaign unconfirmed (`Campaig
 `Campaign.unfinished`), while what it did simulate is still checked.
 
 Checks, each a soundness failure when violated beyond integration slack:
-- the invariant level: ``V*(t) <= max(V*(0), lambda_U r1^2)`` for all t;
-- the envelope ``||y(t)|| <= sqrt(max(V*(0), lambda_U r1^2) / lambda_L)``;
+- the invariant level: ``V*(t) <= max(V*(0), c*)`` for all t, c* Theorem 1's ultimate level
+  (``lambda_U r1^2`` where none is given);
+- the envelope ``||y(t)|| <= sqrt(max(V*(0), c*) / lambda_L)``;
 - a run from y(0) = 0 (inside the ultimate set) keeps ``||E(t)|| <= ultimate_bound_E``;
 - under Theorem 2, V* does not grow once the trajectory has stopped;
 - with torque limits, ``|T_i(t)|`` stays within its certified bound.
@@ -88,6 +89,7 @@ class Bounds:
     ultimate_E: float
     rest_time: float | None  # Theorem 2 holds and the trajectory stops here
     torque: tuple[float, ...] | None = None  # certified per-joint bounds on |T_i| (torque limits given)
+    ultimate_level: float | None = None  # c* of Theorem 1 (None: lambda_U r1^2, (16b)'s ball)
 
     @classmethod
     def of(cls, design, theorem1, rest_time: float | None) -> Bounds:
@@ -95,7 +97,7 @@ class Bounds:
         holds; ``rest_time`` when Theorem 2 holds."""
         t1, lem = theorem1, theorem1.lemma
         return cls(design.alpha, design.Kp, design.Kv, lem.lambda_L, lem.lambda_U, t1.r1, t1.ultimate_E,
-                   rest_time, design.certified_torque)
+                   rest_time, design.certified_torque, t1.ultimate_level)
 
 
 @dataclass(frozen=True)
@@ -285,7 +287,8 @@ def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | 
     M = np.stack([np.array(pin.crba(plant.model, plant.data, q)) for q in Q])  # the true inertia
     M = np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2)
     V = np.array([0.5 * s @ m @ s + 0.5 * e @ Kp @ e for s, m, e in zip(S, M, E, strict=True)])  # (15)
-    level = max(V[0], bounds.lambda_U * bounds.r1**2)
+    c_star = bounds.ultimate_level if bounds.ultimate_level is not None else bounds.lambda_U * bounds.r1**2
+    level = max(V[0], c_star)
     res = RunResult(run, t, E, S, V, torque, X[:, :n], math.sqrt(level / bounds.lambda_L), level, (), status,
                     used, cap, t_end, message)
     return replace(res, violations=tuple(_violations(res, bounds, duration)))

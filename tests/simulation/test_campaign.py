@@ -74,10 +74,15 @@ def test_a_too_small_ultimate_bound_is_caught():
     loose = dataclasses.replace(true, ultimate_E=0.5 * worst_E)
     bad = simulate(ClosedLoop(out.arm, out.trajectory, loose, 3.0, np.array(fr.coulomb), fr.disturbance), run)
     assert any("ultimate bound" in v for v in bad.violations)
-    # and a level below what the run reaches (a too-optimistic lambda_U r1^2 with V*(0) = 0)
-    low = dataclasses.replace(true, r1=true.r1 * 1e-3)
+    # and a level below what the run reaches (a too-optimistic c*, the ultimate level, with V*(0) = 0)
+    assert true.ultimate_level is not None
+    low = dataclasses.replace(true, ultimate_level=true.ultimate_level * 1e-3)
     bad2 = simulate(ClosedLoop(out.arm, out.trajectory, low, 3.0, np.array(fr.coulomb), fr.disturbance), run)
     assert any("invariant level" in v for v in bad2.violations)
+    # without an ultimate level (an old counterexample), the run is held to (16b)'s ball lambda_U r1^2
+    ball = dataclasses.replace(true, ultimate_level=None, r1=true.r1 * 1e-3)
+    bad3 = simulate(ClosedLoop(out.arm, out.trajectory, ball, 3.0, np.array(fr.coulomb), fr.disturbance), run)
+    assert any("invariant level" in v for v in bad3.violations)
 
 
 def test_runs_are_held_to_the_certified_torque_bounds():
