@@ -46,13 +46,16 @@ def test_given_gains_without_alpha_search_alpha():
     out = run(parse_spec(text, "given.yaml"), fast=True)
     assert out.design.source == "given" and 0.1 <= out.design.alpha <= 50.0
     assert len(out.search) > 10
+    # "ok": certifies with room around initial_error, the designs the search prefers; the reported one is
+    # the best of them, and the status of every point agrees with a fresh evaluation of its design
     lim, Kp, Kv = out.spec.controller.limits, out.design.Kp, out.design.Kv
-    tried = [evaluate_design(out.constants, p.alpha, Kp, Kv, out.spec.initial_error, lim, "given")
-             for p in out.search]
-    best = min(d.ultimate.ultimate_E for d in tried if d.ok)
+    best = min(p.ultimate_E for p in out.search if p.status == "ok")
     assert out.design.ok and out.design.ultimate.ultimate_E == best  # the best alpha tried is reported
-    # beyond it the bound falls further, but the region of attraction no longer covers initial_error
-    assert any(not d.ok and d.ultimate.holds and d.alpha > out.design.alpha for d in tried)
+    for p in out.search:
+        d = evaluate_design(out.constants, p.alpha, Kp, Kv, out.spec.initial_error, lim, "given")
+        assert d.ok == p.status.startswith("ok"), (p.alpha, p.status)
+    # beyond it the bound falls further, but the room around initial_error (or its coverage) is lost
+    assert any(p.status != "ok" and p.ultimate_E is not None and p.ultimate_E < best for p in out.search)
     # s3 = min(300 alpha, 60) stops growing at alpha = 0.2, but the ultimate bound keeps falling with alpha
     # (alpha E'Kp E grows) until the terms in alpha^2 m3 take over: inside the range, well above 0.2
     assert 1.0 < out.design.alpha < 49.0

@@ -169,8 +169,19 @@ def alpha_search(search: list[dict], chosen: float | None = None,
     if best > 0 and xi.min() < -0.5 * best:  # the margins that certify, not the far-off negative ones
         top.set_ylim(-0.5 * best, 1.15 * best)
     ok = np.isfinite(ue) & (ue > 0)
-    if ok.any():
-        bottom.plot(a[ok], ue[ok], "o-", ms=3, color=RED, label="ultimate bound on ‖E‖")
+    status = [str(p.get("status", "ok")) for p in pts]
+    best_kind = np.array([s_ == "ok" for s_ in status])
+    no_room = np.array([s_.startswith("ok,") for s_ in status])
+    fails = ~best_kind & ~no_room
+    if (ok & best_kind).any():
+        bottom.plot(a[ok & best_kind], ue[ok & best_kind], "o-", ms=3, color=RED,
+                    label="ultimate bound on ‖E‖")
+    if (ok & no_room).any():
+        bottom.plot(a[ok & no_room], ue[ok & no_room], "o", ms=3.5, mfc="none", color=RED,
+                    label="certifies, no room around initial_error")
+    if (ok & fails).any():
+        bottom.plot(a[ok & fails], ue[ok & fails], "o", ms=3.5, mfc="none", color=GREY,
+                    label="does not certify")
     if required_E is not None:
         bottom.axhline(required_E, color=GREEN, ls="--", lw=1.2, label=f"required ‖E‖ ≤ {required_E:.4g}")
     _log_range(bottom, [ue[ok]], [required_E] if required_E is not None else [])
@@ -183,8 +194,11 @@ def alpha_search(search: list[dict], chosen: float | None = None,
     return _svg(fig, "alpha", "the synthesis: margin and ultimate bound against alpha") + _caption(
         f"Each point is one value of α ({len(pts)} with a margin), its gains K̄p, K̄v the best the LMI "
         "synthesis found for it, re-checked in outward-rounded arithmetic; ξ1 > 0 is Theorem 1's condition, "
-        "the ultimate bound on ‖E‖ (E = q_d − q) its result. Points where the solver found no design are "
-        "not drawn, and margins far below zero are below the margin plot's edge.")
+        "the ultimate bound on ‖E‖ (E = q_d − q) its result. Hollow red points certify but leave no room "
+        "around the initial error (the synthesis prefers designs whose invariant level is at most 0.9 of the "
+        "largest certified one); hollow grey points do not certify (Theorem 1 fails, the initial error is "
+        "not covered, or a torque limit is not met). Points where the solver found no design are not drawn, "
+        "and margins far below zero are below the margin plot's edge.")
 
 
 @_styled

@@ -69,7 +69,7 @@ def on_limits(cert: dict) -> str | None:
             hits.append("alpha at the upper end of alpha_range")
     t1 = cert.get("theorem1") or {}
     level, top = t1.get("level"), t1.get("level_max")
-    if level is not None and top:
+    if level is not None and top and t1.get("holds") and t1.get("initial_error_covered"):
         if level >= (1 - LIMIT_REL) * top:
             hits.append("initial_error only just inside the region of attraction")
         elif level >= (1 - 1e-3) * ROOM * top:

@@ -73,7 +73,9 @@ class Design:
 
 @dataclass(frozen=True)
 class AlphaPoint:
-    """One alpha of the search: the verified xi1 and ultimate bound on ||E|| (None where no design)."""
+    """One alpha of the search: the verified xi1 and ultimate bound on ||E|| (None where no design); status
+    "ok" when the design certifies everything (Theorem 1, initial_error covered with room, torque limits
+    met), "ok, ..." without the room, else why not (`_status`)."""
 
     alpha: float
     xi1: float | None
@@ -134,6 +136,17 @@ def _score(d: Design | None) -> float:
     if d.ok and math.isfinite(_ultimate_E(d)) and _ultimate_E(d) > 0:
         return -math.log(_ultimate_E(d)) - (0.0 if _roomy(d) else 1e6)
     return d.lemma.xi1 - 1e12
+
+
+def _status(d: Design | None, status: str) -> str:
+    """An alpha's status in the search: "ok" when its design certifies everything with room around
+    initial_error, "ok, ..." when it certifies without that room (the search prefers the former), else why
+    it does not certify."""
+    if d is None or status != "ok":
+        return status
+    if d.ok:
+        return "ok" if _roomy(d) else f"ok, but no room around initial_error (level > {ROOM:g} level_max)"
+    return "does not certify: " + ("; ".join(d.reasons) or "Theorem 1 does not cover the initial error")
 
 
 def _finish(
@@ -263,7 +276,8 @@ def synthesize(
         if a in points:
             return _score(designs.get(a))
         d, status = _at_alpha(problem, constants, a, limits, initial_error)
-        points[a] = AlphaPoint(a, d.lemma.xi1 if d else None, d.ultimate.ultimate_E if d else None, status)
+        points[a] = AlphaPoint(a, d.lemma.xi1 if d else None, d.ultimate.ultimate_E if d else None,
+                               _status(d, status))
         if d is not None:
             designs[a] = d
         return _score(d)
@@ -317,6 +331,6 @@ def best_alpha_for_gains(
         _golden(score, float(alphas[max(k - 1, 0)]), float(alphas[min(k + 1, len(alphas) - 1)]))
     best = max(points.values(), key=_rank)
     pts = tuple(
-        AlphaPoint(a, d.lemma.xi1, d.ultimate.ultimate_E, "ok") for a, d in sorted(points.items())
+        AlphaPoint(a, d.lemma.xi1, d.ultimate.ultimate_E, _status(d, "ok")) for a, d in sorted(points.items())
     )
     return best, pts
