@@ -102,6 +102,10 @@ LOOSE = {
     ("panda-payload", "13b betas halved"):
         "on the Panda (13b) holds with its betas halved at all 4,000 seeded states (worst excess -0.041): "
         "its chain of triangle inequalities is loose by more than 2x there",
+    ("pelican-payload", "13b betas halved"):
+        "on the Pelican (13b) holds with its betas halved at all 4,000 seeded states (worst excess -0.17; "
+        "-0.58 at the true betas, +0.38 at 0.3 of them): at its alpha of 6, beta4 = c_u k_alpha counts the "
+        "whole ||y|| as joint speed, which S and alpha E seldom both reach",
 }
 
 _TRUE: dict[tuple[str, str], dict] = {}
