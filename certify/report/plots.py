@@ -29,6 +29,8 @@ import numpy as np
 from markupsafe import Markup, escape
 from matplotlib.figure import Figure
 
+from ..synthesis.search import NO_ROOM, ROOM
+
 __all__ = ["LOG_DECADES", "alpha_search", "arm", "lemma_quadratic", "simulation"]
 
 LOG_DECADES = 6  # a log axis shows this many decades below its highest value or mark, no more
@@ -171,7 +173,7 @@ def alpha_search(search: list[dict], chosen: float | None = None,
     ok = np.isfinite(ue) & (ue > 0)
     status = [str(p.get("status", "ok")) for p in pts]
     best_kind = np.array([s_ == "ok" for s_ in status])
-    no_room = np.array([s_.startswith("ok,") for s_ in status])
+    no_room = np.array([s_.startswith(NO_ROOM) for s_ in status])
     fails = ~best_kind & ~no_room
     if (ok & best_kind).any():
         bottom.plot(a[ok & best_kind], ue[ok & best_kind], "o-", ms=3, color=RED,
@@ -195,10 +197,10 @@ def alpha_search(search: list[dict], chosen: float | None = None,
         f"Each point is one value of α ({len(pts)} with a margin), its gains K̄p, K̄v the best the LMI "
         "synthesis found for it, re-checked in outward-rounded arithmetic; ξ1 > 0 is Theorem 1's condition, "
         "the ultimate bound on ‖E‖ (E = q_d − q) its result. Hollow red points certify but leave no room "
-        "around the initial error (the synthesis prefers designs whose invariant level is at most 0.9 of the "
-        "largest certified one); hollow grey points do not certify (Theorem 1 fails, the initial error is "
-        "not covered, or a torque limit is not met). Points where the solver found no design are not drawn, "
-        "and margins far below zero are below the margin plot's edge.")
+        "around the initial error (the synthesis prefers designs whose invariant level is at most "
+        f"{ROOM:g} of the largest certified one); hollow grey points do not certify (Theorem 1 fails, the "
+        "initial error is not covered, or a torque limit is not met). Points where the solver found no "
+        "design are not drawn, and margins far below zero are below the margin plot's edge.")
 
 
 @_styled

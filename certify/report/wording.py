@@ -12,6 +12,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..synthesis.search import ROOM
+
 __all__ = ["BETAS", "CHAIN_COLUMNS", "CONSTANT_ROWS", "REFERENCES", "SYMBOLS", "VERDICT_WORDS", "chain_rows",
            "gain_sentence", "gap", "gate", "matrix", "num", "on_limits", "passed", "required_tracking_error",
            "robot_sentence"]
@@ -38,11 +40,6 @@ def required_tracking_error(cert: dict) -> float | None:
 
 
 LIMIT_REL = 1e-6  # a margin this small against the gain, or an alpha this close to an end, is "on" it
-
-
-#: the share of the largest certified level a synthesized design's invariant level keeps below
-#: (`certify.synthesis.search.ROOM`, restated: the report reads only the certificate)
-ROOM = 0.9
 
 
 def on_limits(cert: dict) -> str | None:

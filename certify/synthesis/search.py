@@ -112,6 +112,9 @@ def _ultimate_E(d: Design) -> float:
 #: search prefers such designs, so that the optimum does not sit where a gain rounded in the last digit
 #: no longer covers the initial error
 ROOM = 0.9
+#: how the alpha search's status begins for a design that certifies without that room (the report's plot
+#: reads it back from certificate.json)
+NO_ROOM = "ok, but no room around initial_error"
 
 
 def _roomy(d: Design) -> bool:
@@ -145,7 +148,7 @@ def _status(d: Design | None, status: str) -> str:
     if d is None or status != "ok":
         return status
     if d.ok:
-        return "ok" if _roomy(d) else f"ok, but no room around initial_error (level > {ROOM:g} level_max)"
+        return "ok" if _roomy(d) else f"{NO_ROOM} (level > {ROOM:g} level_max)"
     return "does not certify: " + ("; ".join(d.reasons) or "Theorem 1 does not cover the initial error")
 
 

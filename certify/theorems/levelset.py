@@ -6,9 +6,10 @@ steps give a bound ``V*dot <= P(e, s)`` in ``e = ||E||``, ``s = ||S||`` (`vdot_p
 ``alpha E'Kp E`` and ``S'Kv S`` term by term, and every model error multiplied by ``s``, which is how it
 enters V*dot. The ultimate set is then the smallest sublevel set of V* that contains every state where
 ``P >= 0``: its level is ``c* = sup {V*_U(e, s) : P(e, s) >= 0, e^2 + s^2 <= r1^2}`` with
-``V*_U = m2 s^2 / 2 + lambda_max(Kp) e^2 / 2 >= V*``. `ultimate_level` encloses c* from above by a best-first
-branch and bound over the square ``[0, r1]^2``, on cells where both functions are bounded by their values at
-corners (every coefficient is non-negative, so ``s g(e, s)`` and ``V*_U`` increase in e and s).
+``V*_U = m2 s^2 / 2 + lambda_max(Kp) e^2 / 2 >= V*``. `ultimate_level` encloses c* from above by a branch
+and bound over the square ``[0, r1]^2`` that splits its cells in rounds, on cells where both functions are
+bounded by their values at corners (every coefficient is non-negative, so ``s h(e, s)`` and ``V*_U`` increase
+in e and s; h is `_model_error`).
 """
 
 from __future__ import annotations
@@ -66,7 +67,8 @@ def plane_bound(
 
 
 def _model_error(p: PlaneBound, e, s):
-    """``m3 lambda3 + alpha m3 s + alpha^2 m3 e + c'_u w^2 + f_d w + g0 + c_u w s``: what multiplies s in P.
+    """h(e, s) = ``m3 lambda3 + alpha m3 s + alpha^2 m3 e + c'_u w^2 + f_d w + g0 + c_u w s``: what multiplies
+    s in P.
     Works on floats, numpy arrays and intervals alike (the coefficients are converted by the caller)."""
     a, m3 = p.alpha, p.m3
     w = p.v_d + s + a * e
@@ -106,7 +108,7 @@ def _arr(x: np.ndarray) -> ival.Interval:
 def ultimate_level(p: PlaneBound, r1: float, budget: int = CELL_BUDGET) -> UltimateLevel:
     """An upper bound on ``sup {V*_U(e, s) : P(e, s) >= 0, e, s >= 0, e^2 + s^2 <= r1^2}``.
 
-    A cell ``[e0, e1] x [s0, s1]`` is dropped when ``P <= -alpha kp e0^2 - kv s0^2 + s1 g(e1, s1) < 0`` or
+    A cell ``[e0, e1] x [s0, s1]`` is dropped when ``P <= -alpha kp e0^2 - kv s0^2 + s1 h(e1, s1) < 0`` or
     when it lies outside the disc (``e0^2 + s0^2 > r1^2``); every other cell keeps ``V*_U(e1, s1)`` as its
     bound. In rounds, every kept cell whose bound could still be the largest is split into four (a cell whose
     bound is below ``low``, a value of V*_U the answer is never less than, cannot change the answer), until

@@ -50,25 +50,25 @@ class Theorem1:
     lemma: Lemma
     holds: bool
     reasons: tuple[str, ...]
-    r1: float | None
-    r2: float | None
-    level_max: float | None
-    ultimate_level: float | None
-    ultimate_E_16b: float | None
-    region_y: float | None
-    ultimate_y: float | None
-    ultimate_E: float | None
-    envelope_y: float | None
-    envelope_E: float | None
-    envelope_S: float | None
-    level: float | None
-    initial_error_covered: bool
+    # what exists only once the roots are real (all None when the theorem fails before them)
+    r1: float | None = None
+    r2: float | None = None
+    level_max: float | None = None
+    ultimate_level: float | None = None
+    ultimate_E_16b: float | None = None
+    region_y: float | None = None
+    ultimate_y: float | None = None
+    ultimate_E: float | None = None
+    envelope_y: float | None = None
+    envelope_E: float | None = None
+    envelope_S: float | None = None
+    level: float | None = None
+    initial_error_covered: bool = False
 
 
 def _not_proven(lem: Lemma, reason: str) -> Theorem1:
     """Theorem 1 does not hold, for ``reason``: no root, region, bound or envelope."""
-    return Theorem1(lem, False, (reason,), None, None, None, None, None, None, None, None, None, None, None,
-                    None, False)
+    return Theorem1(lem, False, (reason,))
 
 
 def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theorem1:

@@ -104,6 +104,8 @@ def torque_on_level(
     it is at most its value at ``(e_env cos phi_k, s_env sin phi_k+1)``; the largest over the arcs bounds
     the whole set (cosines and sines enclosed in interval arithmetic, their upper ends used).
     """
+    # the edges enclose k pi / (2 arcs) (math.pi widened by 1e-15): any angles would do, as long as the
+    # cosine at an arc's left end and the sine at its right end are bounded above
     edges = ival.Interval(np.arange(arcs + 1) * 1.0, np.arange(arcs + 1) * 1.0) * (ival.Interval(
         math.pi, math.pi) * 0.5 + ival.Interval(-1e-15, 1e-15)) / float(arcs)
     cos_hi = np.minimum(ival.cos(edges).sup, 1.0)

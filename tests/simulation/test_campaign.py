@@ -5,6 +5,7 @@ tests/test_replay.py."""
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -101,6 +102,30 @@ def test_runs_are_held_to_the_certified_torque_bounds():
     bad = simulate(ClosedLoop(out.arm, out.trajectory, low, 3.0, np.zeros(2), 0.0), run)
     assert any(v.startswith("|T1|") and "certified bound" in v for v in bad.violations)
     assert not any(v.startswith("|T2|") for v in bad.violations)
+
+
+@pytest.mark.parametrize("name", ["slotine-li-torque", "pelican-payload"])
+def test_runs_stay_within_the_bound_on_S_from_W(name):
+    """Theorem 1's envelope_S comes from W = S'M S / 2 where that is tighter than V*'s sqrt(2 level / m1)
+    (the case on these two arms); runs from the sphere with S(0) along M's weakest and strongest directions,
+    at both ends of the parameter box, keep ||S(t)|| below it. The check reads the runs' S: a bound below
+    ||S(0)|| would be broken at t = 0."""
+    out = fast_outcome(name)
+    t1, n, ie = out.theorem1, out.spec.robot.n, out.spec.initial_error
+    m1 = out.constants.m1.bound
+    assert t1.envelope_S < math.sqrt(2 * t1.level / m1)  # W's bound, not V*'s
+    true = _bounds(out)
+    q0 = out.trajectory.q(np.array([0.0]))[0]
+    worst = 0.0
+    for theta in (out.arm.box.lo.copy(), out.arm.box.hi.copy()):
+        _, vecs = np.linalg.eigh(out.arm.M(q0[None], theta[None])[0])
+        for u in (vecs[:, 0], vecs[:, -1]):
+            y0 = np.concatenate([np.zeros(n), ie * u])
+            r = simulate(ClosedLoop(out.arm, out.trajectory, true, 3.0, np.zeros(n), 0.0),
+                         RunSpec("S(0) along an eigenvector of M", theta, y0))
+            assert not r.violations
+            worst = max(worst, float(np.sqrt((r.S**2).sum(1)).max()))
+    assert ie * (1 - 1e-9) <= worst <= t1.envelope_S
 
 
 def test_the_plant_is_independent_and_agrees_with_the_model():

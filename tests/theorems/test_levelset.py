@@ -172,3 +172,23 @@ def test_the_ellipse_check_can_fail(torque_case):
                    axis=0)
     top = torque_bound(c, d.alpha, d.Kp, d.Kv, 0.0, 1.0)
     assert np.any(top > wrong) and np.all(top <= ellipse)
+
+
+# ---- what the committed certificates say of the two bounds -----------------------------------------------
+def _committed():
+    from tests.conftest import ROOT
+
+    return sorted((ROOT / "reports").glob("*/certificate.json"))
+
+
+@pytest.mark.parametrize("path", _committed(), ids=lambda p: p.parent.name)
+def test_the_plane_never_does_worse_than_the_ball(path):
+    """Every committed certificate's ultimate level is at most (16b)'s lambda_U r1^2 and its ultimate bound on
+    ||E|| at most (16b)'s, as docs/math.md proves (P <= (16b)'s right side at every point); on every shipped
+    problem the plane is in fact at least 1.8 times tighter on ||E|| (measured: 1.85 to 11.9)."""
+    import json
+
+    t1 = json.loads(path.read_text())["theorem1"]
+    assert t1["ultimate_level"] <= t1["lambda_U"] * t1["r1"] ** 2 * (1 + 1e-12)
+    assert t1["ultimate_bound_E"] <= t1["ultimate_bound_E_16b"]
+    assert t1["ultimate_bound_E_16b"] >= 1.8 * t1["ultimate_bound_E"]
