@@ -58,6 +58,9 @@ DESIGN_FIELDS: dict[str, tuple[str, bool]] = {
     "level_max": ("ultimate.level_max", False),
     "ultimate_level": ("ultimate.ultimate_level", True),
     "ultimate_bound_E_16b": ("ultimate.ultimate_E_16b", True),
+    "ultimate_bound_E_V": ("ultimate.ultimate_E_V", True),
+    "shift_b": ("ultimate.shift", True),
+    "shift_level": ("ultimate.shift_level", True),
 }
 THEOREM1_KEYS = tuple(DESIGN_FIELDS)
 # "synthesis"'s objective: of synthesized gains, of gains the spec gives

@@ -57,7 +57,7 @@ def errors(cert: Any) -> list[str]:
 # ---- the certificates made here ---------------------------------------------------------------------------
 
 LIMITS = "limits: {kp_max: 50, kv_max: 200}"
-FAILS_REQUIREMENT = ONE_LINK.replace("tracking_error: 0.1", "tracking_error: 0.02")
+FAILS_REQUIREMENT = ONE_LINK.replace("tracking_error: 0.1", "tracking_error: 0.005")
 TORQUE = ONE_LINK.replace(LIMITS, "limits: {kp_max: 50, kv_max: 200, torque: [100]}")
 # gains too weak for Theorem 1, and every planar number of the robot section given with its range
 WEAK = (ONE_LINK.replace("Kp: [[50.0]]", "Kp: [[0.5]]").replace("Kv: [[200.0]]", "Kv: [[1.0]]")

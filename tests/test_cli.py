@@ -298,13 +298,13 @@ def test_the_gate_has_one_signal(tmp_path, capsys):
     """Certified but a requirement not met (the case issue 12 found printing a bold CERTIFIED beside exit 1):
     the first line and the --summary headline say FAILED and why, certificate.json says passed: false, and
     the verdict is still stated; meeting the requirement turns all three to PASSED, passed: true, exit 0."""
-    strict = write(tmp_path, ONE_LINK.replace("tracking_error: 0.1", "tracking_error: 0.02"), "strict.yaml")
+    strict = write(tmp_path, ONE_LINK.replace("tracking_error: 0.1", "tracking_error: 0.005"), "strict.yaml")
     code = cli.main(["check", str(strict), "--quiet", "--no-simulate", "--out", str(tmp_path / "strict")])
     first = capsys.readouterr().out.splitlines()[0]
     cert = json.loads((tmp_path / "strict" / "certificate.json").read_text())
     assert code == 1 and cert["passed"] is False and cert["verdict"] == "certified"
     assert first.startswith("one-link: FAILED — certified, but requirement tracking_error not met (achieved ")
-    assert "required 0.02)" in first
+    assert "required 0.005)" in first
     from certify.report import render_markdown, render_summary
 
     assert render_summary(cert).startswith("**certify one-link: FAILED** — certified, but requirement")

@@ -13,7 +13,7 @@ from junitparser import Failure, JUnitXml, Skipped
 from certify import cli
 from tests._small import ONE_LINK, write
 
-STRICT = ONE_LINK.replace("tracking_error: 0.1", "tracking_error: 0.02").replace("name: one-link",
+STRICT = ONE_LINK.replace("tracking_error: 0.1", "tracking_error: 0.005").replace("name: one-link",
                                                                                   "name: one-link-strict")
 # the same arm with less damping: a certificate still, every requirement met, but a smaller margin
 WEAKER = ONE_LINK.replace("Kv: [[200.0]]", "Kv: [[180.0]]")

@@ -12,7 +12,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-__all__ = ["Bound", "Constants", "Betas", "beta_terms", "k_alpha"]
+__all__ = ["Bound", "Constants", "Betas", "beta_terms", "k_alpha", "C_K_JOINTS"]
+
+#: c_k (`Constants.c_k`) is searched only for arms whose inertia depends on at most this many joints: its
+#: branch and bound runs over their box (every planar arm shipped); the spatial arms' Taylor forms do not
+#: cover Vm_k, and their ultimate bounds are within 1.4 to 1.7 times the worst seen without it
+C_K_JOINTS = 3
 
 
 @dataclass(frozen=True)
@@ -65,6 +70,8 @@ class Constants:
     goal_gravity : sup_theta ||G_u(q_goal)|| (None without a goal): zero means eq. (22) holds.
     goal_gravity_noise : below this, a *sampled* goal_gravity is the floating-point noise of a zero (a
     rigorous one must be exactly 0); N m.
+    c_k : sup ||Vm_k(q, v)|| over unit v, the known Coriolis matrix's size, for Theorem 1's shifted
+    function (docs/math.md, "A shifted function"); None where it is not computed (`C_K_JOINTS`).
     """
 
     m1: Bound
@@ -84,6 +91,7 @@ class Constants:
     goal_gravity: Bound | None = None
     feedforward: dict[str, tuple[Bound, ...]] = field(default_factory=dict)
     goal_gravity_noise: float = 0.0
+    c_k: Bound | None = None
 
     @property
     def rigorous(self) -> bool:
@@ -91,12 +99,16 @@ class Constants:
         used = [self.m1, self.m2, self.m3, self.lambda3, self.v_d, self.c_u, self.c_u_prime, self.g_u]
         used += [self.f_d, self.f_s, self.t_d, self.L_g]
         used += [b for bs in self.feedforward.values() for b in bs]
+        used += [self.c_k] if self.c_k is not None else []
         return all(b.rigorous for b in used)
 
     def named(self) -> dict[str, Bound]:
-        """The constants by their MATH.md names (c'_u as ``c_u_prime``)."""
+        """The constants by their MATH.md names (c'_u as ``c_u_prime``; c_k only where computed)."""
         names = ["m1", "m2", "m3", "lambda3", "v_d", "c_u", "c_u_prime", "g_u", "f_d", "f_s", "t_d", "L_g"]
-        return {k: getattr(self, k) for k in names}
+        out = {k: getattr(self, k) for k in names}
+        if self.c_k is not None:
+            out["c_k"] = self.c_k
+        return out
 
     def betas(self, alpha: float, which: str = "bound") -> Betas:
         """(13) at ``alpha`` from the ``bound`` (or ``sampled``) values; see `beta_terms`."""

@@ -21,7 +21,7 @@ from ..model.parameters import ParameterBox
 from ..model.trajectory import DesiredTrajectory
 from ..progress import Event, Progress
 from ..spec.types import Spec
-from .constants import Bound, Constants
+from .constants import C_K_JOINTS, Bound, Constants
 from .operating_set import OperatingSet
 from .sampling import Budget, maximize
 
@@ -238,6 +238,14 @@ def estimate_constants(
                 for i in range(n)
             )
 
+    # last, so that the samples of the constants above do not depend on it
+    c_k = None
+    if len(rest) <= C_K_JOINTS:  # the known Coriolis matrix, for Theorem 1's shifted function
+        known = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), True, jb)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c_k = _sup(known, lambda q, th, v: _spectral(arm.Vm(q, v, th)) / np.linalg.norm(v, axis=-1),
+                       budget, rng)
+
     return Constants(
         m1=m1,
         m2=m2,
@@ -256,4 +264,5 @@ def estimate_constants(
         goal_gravity=goal_gravity,
         goal_gravity_noise=goal_noise,
         feedforward=feedforward,
+        c_k=c_k,
     )

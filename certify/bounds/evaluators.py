@@ -23,7 +23,7 @@ from .verified import lambda_bounds, norm_upper, point, sym_norm_upper, vector_n
 
 __all__ = [
     "Evaluate", "PerVertex", "absmax", "flat_max", "m1_lower", "m2_upper", "m3_upper", "c_u_upper",
-    "c_u_stacked_upper", "c_u_prime_upper",
+    "c_u_stacked_upper", "c_u_prime_upper", "c_k_upper",
     "goal_box", "g_u_upper", "L_g_upper",
 ]
 
@@ -187,6 +187,22 @@ def c_u_upper(enc: Enclosures, tight: TightForms | None, known: float = -np.inf)
         return np.minimum(np.minimum(tight_bound, (point(f.max(axis=2)) * point(s)[:, None]).sup), stacked)
 
     return PerVertex(evaluate, *_axis(enc, "Vm"), split_weights=_direction_weights(enc))
+
+
+def c_k_upper(enc: Enclosures):
+    """``sup over unit v of ||Vm_k(q, v)|| <= ||[C_1 ... C_n]||_2`` with ``C_k = Vm_k(q, e_k)`` (the stacked
+    bound of `_stacked_upper`, at the nominal parameters) over each box of the inertial joints: (N,)."""
+    n = enc.n
+
+    def evaluate(lo, hi, _t):
+        c = enc.Vm_k_coefficients(lo, hi)
+        A = enc.Vm_k_at(c, np.broadcast_to(np.eye(n), (len(lo), n, n)))  # (N, 1, k, i, j) = C_k[i, j]
+        shape = A.inf.shape[:2] + (n * n, n)
+        order = (0, 1, 2, 4, 3)
+        St = ival.Interval(np.transpose(A.inf, order).reshape(shape), np.transpose(A.sup, order).reshape(shape))
+        return flat_max(norm_upper(St))
+
+    return evaluate
 
 
 def c_u_stacked_upper(enc: Enclosures, box=None) -> PerVertex:

@@ -33,6 +33,7 @@ from .constants import Bound, Constants
 from .directions import face_boxes
 from .evaluators import (
     L_g_upper,
+    c_k_upper,
     c_u_prime_upper,
     c_u_stacked_upper,
     c_u_upper,
@@ -184,6 +185,11 @@ def rigorous_constants(
     feedforward = (
         feedforward_constants(enc, trajectory, boxes, sampled, searches) if sampled.feedforward else {}
     )
+    c_k = None
+    if sampled.c_k is not None:  # Theorem 1's shifted function (`Constants.c_k`)
+        lo, hi = boxes["inertial"]
+        c_k = searches.run("c_k", c_k_upper(enc), lo, hi, [0], sampled.c_k,
+                           names=_joint_names(enc.inertial_joints))
     v_d, lam3 = trajectory_constants(trajectory, sampled, settings)
     f_d, f_s, t_d = friction_constants(arm.box, spec.robot.friction, sampled)
     out = replace(
@@ -192,6 +198,7 @@ def rigorous_constants(
         v_d=v_d, lambda3=lam3, f_d=f_d, f_s=f_s, t_d=t_d,
         goal_gravity=goal_gravity,
         feedforward=feedforward,
+        c_k=c_k,
         radius=rigorous_radius(spec.robot, trajectory, sampled.radius, goal=False),
         rest_radius=rigorous_radius(spec.robot, trajectory, sampled.rest_radius, goal=True),
     )

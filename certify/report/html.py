@@ -69,7 +69,7 @@ def html_data(cert: dict) -> dict[str, Any]:
     rows = [
         {"key": k, "meaning": m, "sampled": consts[k]["sampled"], "bound": consts[k]["bound"],
          "gap": gap(consts[k], k == "m1"), "rigorous": consts[k]["rigorous"], "method": consts[k]["method"]}
-        for k, m in CONSTANT_ROWS
+        for k, m in CONSTANT_ROWS if k in consts
     ]
     t1 = cert.get("theorem1")
     figures = cert.get("plots") or {}

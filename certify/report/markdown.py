@@ -128,6 +128,8 @@ def _constants(cert: dict) -> list[str]:
         "\n|---|---|---|---|---|---|---|",
     ]
     for key, meaning in CONSTANT_ROWS:
+        if key not in consts:  # an optional constant this arm does without
+            continue
         c = consts[key]
         L.append(row(key, meaning, num(c["sampled"], 6), num(c["bound"], 6), gap(c, key == "m1"),
                      num(c["rigorous"]), c["method"]))
@@ -144,6 +146,11 @@ def _ultimate_how(t1: dict) -> str:
     certificates)."""
     if t1.get("ultimate_level") is None or t1.get("ultimate_bound_E_16b") is None:
         return ""
+    if t1.get("shift_b") is not None and t1.get("ultimate_bound_E_V") is not None:
+        return (f" (from the shifted function V_b, b = {num(t1['shift_b'])}, at its level "
+                f"{num(t1['shift_level'])}; V* alone gives ||E|| <= {num(t1['ultimate_bound_E_V'])} rad from "
+                f"its level {num(t1['ultimate_level'])} in the (||E||, ||S||) plane, (16b)'s ball alone "
+                f"{num(t1['ultimate_bound_E_16b'])} rad)")
     return (f" (from the level V* <= {num(t1['ultimate_level'])} of the (||E||, ||S||) plane; (16b)'s ball "
             f"alone gives ||E|| <= {num(t1['ultimate_bound_E_16b'])} rad)")
 

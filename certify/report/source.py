@@ -20,7 +20,7 @@ from typing import Any
 
 from ..errors import SpecError
 from ..files import DuplicateKey, Unreadable, read_regular, unique_keys
-from .wording import CONSTANT_ROWS
+from .wording import CONSTANT_ROWS, OPTIONAL_CONSTANTS
 
 __all__ = ["MAX_BYTES", "READABLE", "SHAPE", "load_certificate"]
 
@@ -254,7 +254,7 @@ SHAPE: dict[str, Any] = {
     "reason": STR,
     "initial_error?": NUMBER,
     "controller": _Null({"alpha": NUM, "Kp": MATRIX, "Kv": MATRIX, "source": STR}),
-    "constants": {**{k: _CONSTANT for k, _ in CONSTANT_ROWS},
+    "constants": {**{k + ("?" if k in OPTIONAL_CONSTANTS else ""): _CONSTANT for k, _ in CONSTANT_ROWS},
                   **{f"beta{i}?": {"bound": NUMBER, "sampled": NUMBER} for i in range(5)}},
     "robot?": _ROBOT,
     "operating_set": {

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..synthesis.search import ROOM
 
-__all__ = ["BETAS", "CHAIN_COLUMNS", "CONSTANT_ROWS", "REFERENCES", "SYMBOLS", "VERDICT_WORDS", "chain_rows",
+__all__ = ["BETAS", "CHAIN_COLUMNS", "CONSTANT_ROWS", "OPTIONAL_CONSTANTS", "REFERENCES", "SYMBOLS", "VERDICT_WORDS", "chain_rows",
            "gain_sentence", "gap", "gate", "matrix", "num", "on_limits", "passed", "required_tracking_error",
            "robot_sentence"]
 
@@ -137,7 +137,10 @@ CONSTANT_ROWS = [
     ("f_d", "max |Fd - Fd_k|"),
     ("f_s", "||Coulomb bounds||"),
     ("t_d", "disturbance bound"),
+    ("c_k", "sup ||Vm_k(q, v)||, ||v|| = 1 (shifted function; planar arms)"),
 ]
+#: constants a certificate may lack (c_k: not computed for every arm, and absent in older certificates)
+OPTIONAL_CONSTANTS = ("c_k",)
 
 # the chain table of the "robot" section, per kind of arm: (key of a row, heading)
 CHAIN_COLUMNS = {

@@ -85,7 +85,8 @@ class Lemma:
     betas : (13) at alpha (upper ends); kp_min, kv_min : lower ends of lambda_min(Kp), lambda_min(Kv);
     kp_max, kv_max : upper ends of lambda_max; plane : the coefficients of the bound on V*dot in the
     (||E||, ||S||) plane (`certify.theorems.levelset`), from which Theorem 1 takes its ultimate level; None
-    for a Lemma built from its numbers alone, and Theorem 1 then uses (16b)'s ball.
+    for a Lemma built from its numbers alone, and Theorem 1 then uses (16b)'s ball; c_k : the constant of
+    Theorem 1's shifted function (None: not computed, and Theorem 1 does without it).
     """
 
     alpha: float
@@ -103,6 +104,7 @@ class Lemma:
     kv_min: float
     kv_max: float
     plane: PlaneBound | None = None
+    c_k: float | None = None  # sup ||Vm_k(q, v)|| over unit v (`Constants.c_k`), for the shifted function
 
 
 def _between(lo: float, hi: float) -> ival.Interval:
@@ -153,4 +155,5 @@ def lemma(constants: Constants, alpha: float, spectrum: GainSpectrum) -> Lemma:
         kv_min=spectrum.kv_min[0],
         kv_max=spectrum.kv_max[1],
         plane=plane_bound(constants, alpha, spectrum.kp_min[0], spectrum.kv_min[0], spectrum.kp_max[1]),
+        c_k=None if constants.c_k is None else constants.c_k.bound,
     )

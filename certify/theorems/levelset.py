@@ -23,7 +23,7 @@ from ..bounds.constants import Constants
 from ._verified import iv
 
 __all__ = ["PlaneBound", "plane_bound", "vdot_plane", "w_bound", "UltimateLevel", "ultimate_level",
-           "s_envelope", "CELL_BUDGET"]
+           "s_envelope", "CELL_BUDGET", "ShiftedPlane", "shifted_plane", "vdot_shifted", "shifted_level"]
 
 #: cells the branch and bound may evaluate (a budget of work, never of time, so the verdict does not depend
 #: on the machine); a budget that runs out leaves a valid but looser level
@@ -66,13 +66,15 @@ def plane_bound(
                       c["c_u_prime"], c["f_d"], g0)
 
 
-def _model_error(p: PlaneBound, e, s):
+def _model_error(p: PlaneBound, e, s, b=None):
     """h(e, s) = ``m3 lambda3 + alpha m3 s + alpha^2 m3 e + c'_u w^2 + f_d w + g0 + c_u w s``: what multiplies
-    s in P.
+    s in P. With a shift ``b`` (`ShiftedPlane`), s stands for ``||Edot + b E||`` and alpha^2 m3 e, ``w`` for
+    ``alpha b m3 e``, ``v_d + s + b e``.
     Works on floats, numpy arrays and intervals alike (the coefficients are converted by the caller)."""
     a, m3 = p.alpha, p.m3
-    w = p.v_d + s + a * e
-    return (m3 * p.lambda3 + a * m3 * s + a * a * m3 * e + p.c_u_prime * w * w + p.f_d * w + p.g0
+    b = a if b is None else b
+    w = p.v_d + s + b * e
+    return (m3 * p.lambda3 + a * m3 * s + a * b * m3 * e + p.c_u_prime * w * w + p.f_d * w + p.g0
             + p.c_u * w * s)
 
 
@@ -105,6 +107,44 @@ def _arr(x: np.ndarray) -> ival.Interval:
     return ival.Interval(x, x)
 
 
+def _search(keep, vu, p_float, e_max: float, s_max: float, budget: int) -> UltimateLevel:
+    """``max(low, the largest V*_U bound of the cells kept)`` over ``[0, e_max] x [0, s_max]``: the search of
+    `ultimate_level` and `shifted_level` (``keep``: cells where P may be >= 0, in intervals; ``vu``: the
+    upper function in intervals; ``p_float``: P in floating point at the cells' lower corners, to prune)."""
+    e0, e1 = np.array([0.0]), np.array([float(e_max)])
+    s0, s1 = np.array([0.0]), np.array([float(s_max)])
+    cells, low = 1, 0.0
+    floor = 1e-12 * vu(e1, s1).sup[0]  # the cell at the origin (where P = 0) never narrows relatively
+    while True:
+        ok = keep(e0, e1, s0, s1)
+        e0, e1, s0, s1 = e0[ok], e1[ok], s0[ok], s1[ok]
+        if not len(e0):
+            return UltimateLevel(low, cells, True)
+        hi = vu(e1, s1).sup
+        lo = vu(e0, s0).inf
+        top = float(np.max(hi))
+        # a lower corner where P >= 0 (in floating point: used to prune, never to bound) shows a value of V*_U
+        # near which the answer lies; cells wholly below it cannot raise the answer, max(low, top)
+        full = p_float(e0, s0) >= 0.0
+        if np.any(full):
+            low = max(low, float(np.max(lo[full])))
+        live = hi >= low
+        e0, e1, s0, s1, hi, lo = e0[live], e1[live], s0[live], s1[live], hi[live], lo[live]
+        best = max(low, top)
+        split = hi - lo > REL_TOL * best
+        if best <= floor or not np.any(split):
+            return UltimateLevel(best, cells, True)
+        if cells + 4 * int(np.sum(split)) > budget:
+            return UltimateLevel(best, cells, False)
+        a0, a1, b0, b1 = e0[split], e1[split], s0[split], s1[split]
+        am, bm = 0.5 * (a0 + a1), 0.5 * (b0 + b1)
+        e0 = np.concatenate([e0[~split], a0, am, a0, am])
+        e1 = np.concatenate([e1[~split], am, a1, am, a1])
+        s0 = np.concatenate([s0[~split], b0, b0, bm, bm])
+        s1 = np.concatenate([s1[~split], bm, bm, b1, b1])
+        cells += 4 * len(a0)
+
+
 def ultimate_level(p: PlaneBound, r1: float, budget: int = CELL_BUDGET) -> UltimateLevel:
     """An upper bound on ``sup {V*_U(e, s) : P(e, s) >= 0, e, s >= 0, e^2 + s^2 <= r1^2}``.
 
@@ -127,38 +167,66 @@ def ultimate_level(p: PlaneBound, r1: float, budget: int = CELL_BUDGET) -> Ultim
     def vu(e, s) -> ival.Interval:
         return 0.5 * q.m2 * ival.sqr(_arr(s)) + 0.5 * q.kp_top * ival.sqr(_arr(e))
 
-    e0, e1 = np.array([0.0]), np.array([float(r1)])
-    s0, s1 = e0.copy(), e1.copy()
-    cells, low = 1, 0.0
-    floor = 1e-12 * vu(e1, s1).sup[0]  # the cell at the origin (where P = 0) never narrows relatively
-    while True:
-        ok = keep(e0, e1, s0, s1)
-        e0, e1, s0, s1 = e0[ok], e1[ok], s0[ok], s1[ok]
-        if not len(e0):
-            return UltimateLevel(low, cells, True)
-        hi = vu(e1, s1).sup
-        lo = vu(e0, s0).inf
-        top = float(np.max(hi))
-        # a lower corner where P >= 0 (in floating point: used to prune, never to bound) shows a value of V*_U
-        # near which the answer lies; cells wholly below it cannot raise the answer, max(low, top)
-        full = vdot_plane(p, e0, s0) >= 0.0
-        if np.any(full):
-            low = max(low, float(np.max(lo[full])))
-        live = hi >= low
-        e0, e1, s0, s1, hi, lo = e0[live], e1[live], s0[live], s1[live], hi[live], lo[live]
-        best = max(low, top)
-        split = hi - lo > REL_TOL * best
-        if best <= floor or not np.any(split):
-            return UltimateLevel(best, cells, True)
-        if cells + 4 * int(np.sum(split)) > budget:
-            return UltimateLevel(best, cells, False)
-        a0, a1, b0, b1 = e0[split], e1[split], s0[split], s1[split]
-        am, bm = 0.5 * (a0 + a1), 0.5 * (b0 + b1)
-        e0 = np.concatenate([e0[~split], a0, am, a0, am])
-        e1 = np.concatenate([e1[~split], am, a1, am, a1])
-        s0 = np.concatenate([s0[~split], b0, b0, bm, bm])
-        s1 = np.concatenate([s1[~split], bm, bm, b1, b1])
-        cells += 4 * len(a0)
+    return _search(keep, vu, lambda e, s: vdot_plane(p, e, s), r1, r1, budget)
+
+
+@dataclass(frozen=True)
+class ShiftedPlane:
+    """The bound on the derivative of the shifted function ``V_b = Z'M Z / 2 + E'K E / 2``, ``Z = Edot + b E``,
+    ``K = Kp + (alpha - b) Kv``, ``0 < b < alpha`` (docs/math.md, "A shifted function"):
+
+    ``V_b dot <= P_b(e, z) = -b k e^2 - (kv + (alpha - b) m1) z^2 + (alpha - b) (b m2 + c_k w) z e
+    + z h_b(e, z)``, ``w = v_d + z + b e``, h_b the model error of `PlaneBound` with the shift (`_model_error`);
+    ``V_b <= V_bU = m2 z^2 / 2 + k_top e^2 / 2``. ``k``, ``k_top``: lower and upper ends of K's extreme
+    eigenvalues, ``kp + (alpha - b) kv`` and ``kp_top + (alpha - b) kv_top`` (Weyl).
+    """
+
+    plane: PlaneBound
+    b: float
+    c_k: float
+    m1: float
+    k: float
+    k_top: float
+
+
+def shifted_plane(p: PlaneBound, b: float, c_k: float, m1: float, kv_top: float) -> ShiftedPlane:
+    """`ShiftedPlane` at the shift ``b`` (``kv_top``: the upper end of lambda_max(Kv))."""
+    d = iv(p.alpha) - iv(b)
+    k = (iv(p.kp) + d * iv(p.kv)).inf
+    k_top = (iv(p.kp_top) + d * iv(kv_top)).sup
+    return ShiftedPlane(p, float(b), float(c_k), float(m1), k, k_top)
+
+
+def vdot_shifted(sp: ShiftedPlane, e, z):
+    """``P_b(e, z)`` in floating point (for tests and pruning; the proof uses `shifted_level`'s intervals)."""
+    p, b = sp.plane, sp.b
+    d = p.alpha - b
+    w = p.v_d + z + b * e
+    return (-b * sp.k * e * e - (p.kv + d * sp.m1) * z * z + d * (b * p.m2 + sp.c_k * w) * z * e
+            + z * _model_error(p, e, z, b))
+
+
+def shifted_level(sp: ShiftedPlane, e_max: float, z_max: float, budget: int = CELL_BUDGET) -> UltimateLevel:
+    """An upper bound on ``sup {V_bU(e, z) : P_b(e, z) >= 0, 0 <= e <= e_max, 0 <= z <= z_max}``, by the
+    search of `ultimate_level` over that box (every coefficient of P_b's positive part is non-negative, so on
+    a cell ``P_b <= -b k e0^2 - (kv + (alpha - b) m1) z0^2 + (alpha - b) (b m2 + c_k w1) z1 e1 + z1
+    h_b(e1, z1)``, ``w1 = v_d + z1 + b e1``)."""
+    p = sp.plane
+    q = _interval_coefficients(p)
+    B, Ck, M1, K, Kt = iv(sp.b), iv(sp.c_k), iv(sp.m1), iv(sp.k), iv(sp.k_top)
+    D = q.alpha - B
+
+    def keep(e0, e1, z0, z1) -> np.ndarray:
+        E0, E1, Z0, Z1 = _arr(e0), _arr(e1), _arr(z0), _arr(z1)
+        W1 = q.v_d + Z1 + B * E1
+        up = (-B * K * ival.sqr(E0) - (q.kv + D * M1) * ival.sqr(Z0) + D * (B * q.m2 + Ck * W1) * Z1 * E1
+              + Z1 * _model_error(q, E1, Z1, B)).sup
+        return ~(up < 0.0)  # a NaN keeps the cell
+
+    def vu(e, z) -> ival.Interval:
+        return 0.5 * q.m2 * ival.sqr(_arr(z)) + 0.5 * Kt * ival.sqr(_arr(e))
+
+    return _search(keep, vu, lambda e, z: vdot_shifted(sp, e, z), e_max, z_max, budget)
 
 
 def s_envelope(p: PlaneBound, m1: float, e_env: float, s_env: float, s0: float) -> float | None:

@@ -13,7 +13,7 @@ import ival
 
 from ._verified import INF, iv, level_max, not_finite, overflow
 from .lemma import Lemma
-from .levelset import s_envelope, ultimate_level
+from .levelset import s_envelope, shifted_level, shifted_plane, ultimate_level
 
 __all__ = ["Theorem1", "theorem1"]
 
@@ -41,7 +41,10 @@ class Theorem1:
         region of attraction in ``||y||``
     ultimate_level : c*, J; ultimate_E_16b : the ultimate bound on ||E|| of (16b)'s ball alone,
         ``r1 sqrt(2 lambda_U / lambda_min(Kp))``, rad (what the paper's own bound gives, for comparison)
-    ultimate_y : ``sqrt(c* / lambda_L)``; ultimate_E : ``sqrt(2 c* / lambda_min(Kp))``, rad
+    ultimate_y : ``sqrt(c* / lambda_L)``; ultimate_E : the smaller of ``ultimate_E_V = sqrt(2 c* /
+        lambda_min(Kp))`` and the shifted function's ``sqrt(2 shift_level / lambda_min(Kp + (alpha - b) Kv))``,
+        rad; shift : the b of the shifted function ``V_b`` when it gives the smaller (else None), and
+        shift_level its ultimate level (`certify.theorems.levelset.shifted_level`), J
     envelope_y, envelope_E, envelope_S : bounds on ||y||, ||E||, ||S|| for all t, from the invariant level
         ``level = max(c*, lambda_U initial_error^2)``
     initial_error_covered : holds, and ``level < level_max``
@@ -59,11 +62,49 @@ class Theorem1:
     region_y: float | None = None
     ultimate_y: float | None = None
     ultimate_E: float | None = None
+    ultimate_E_V: float | None = None
+    shift: float | None = None
+    shift_level: float | None = None
     envelope_y: float | None = None
     envelope_E: float | None = None
     envelope_S: float | None = None
     level: float | None = None
     initial_error_covered: bool = False
+
+
+#: the shifts tried lie on the grid b = alpha k / SHIFTS, k = 1 .. SHIFTS - 1: every third (from k = 2), then
+#: the two beside the best of those (the bound is unimodal in b on every shipped problem; a missed optimum
+#: costs tightness, never soundness)
+SHIFTS = 16
+
+
+def _shifted(lem: Lemma, m1: float, env_E: float, env_S: float):
+    """``(b, level, bound on ||E||)`` of the shifted function at the shifts tried: every state for all t has
+    ``||E|| <= env_E`` and ``||Edot + b E|| <= env_S + (alpha - b) env_E``, so eventually (and, from
+    ``V_b(0) = 0``, always) ``V_b <= level`` (`shifted_level` over that box)."""
+    a = iv(lem.alpha)
+    done: dict[int, tuple[float, float, float] | None] = {}
+
+    def at(k: int) -> tuple[float, float, float] | None:
+        if k not in done:
+            done[k] = None
+            b = lem.alpha * k / SHIFTS
+            sp = shifted_plane(lem.plane, b, lem.c_k, m1, lem.kv_max)
+            if sp.k > 0:
+                z_max = (iv(env_S) + (a - iv(b)) * iv(env_E)).sup
+                level = shifted_level(sp, env_E, z_max).level
+                E_b = ival.sqrt(2.0 * iv(level) / iv(sp.k)).sup
+                if not_finite(level=level, E_b=E_b) is None:
+                    done[k] = (b, level, E_b)
+        return done[k]
+
+    coarse = [r for r in map(at, range(2, SHIFTS, 3)) if r is not None]
+    if coarse:
+        k = round(min(coarse, key=lambda r: r[2])[0] / lem.alpha * SHIFTS)
+        for j in (k - 1, k + 1):
+            if 0 < j < SHIFTS:
+                at(j)
+    return [r for r in done.values() if r is not None]
 
 
 def _not_proven(lem: Lemma, reason: str) -> Theorem1:
@@ -155,6 +196,14 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
         by_W = s_envelope(lem.plane, m1, env_E, env_S, initial_error)
         if by_W is not None:
             env_S = min(env_S, by_W)
+    shift = shift_level = None
+    ult_E_V = ult_E
+    if covered and lem.c_k is not None and lem.plane is not None and m1 > 0 and not_finite(
+            c_k=lem.c_k, env_E=env_E, env_S=env_S) is None:
+        # the shifted function V_b, on the states the invariant level allows for all t (docs/math.md)
+        for b, level_b, E_b in _shifted(lem, m1, env_E, env_S):
+            if E_b < ult_E:
+                ult_E, shift, shift_level = E_b, b, level_b
     results = {"the ultimate bound on ||y||": ult_y, "the ultimate bound on ||E||": ult_E,
                "(16b)'s ultimate bound on ||E||": ult_E_16b,
                "the envelope on ||y||": env_y, "the envelope on ||E||": env_E, "the envelope on ||S||": env_S,
@@ -176,6 +225,9 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
         region_y=region,
         ultimate_y=ult_y,
         ultimate_E=ult_E,
+        ultimate_E_V=ult_E_V,
+        shift=shift,
+        shift_level=shift_level,
         envelope_y=env_y,
         envelope_E=env_E,
         envelope_S=env_S,

@@ -25,7 +25,7 @@ import numpy as np
 from certify.bounds import Constants, operating_set
 from certify.model import control_torque
 from certify.theorems import Lemma
-from certify.theorems.levelset import vdot_plane, w_bound
+from certify.theorems.levelset import shifted_plane, vdot_plane, vdot_shifted, w_bound
 
 REL = 1e-6  # sampling slack, relative: the constants are sampled sups (best seen + polishing)
 ABS = 1e-12  # and absolute
@@ -333,8 +333,28 @@ def closed_loop(P: Problem, s: LoopState, at_rest: bool = False):
         "EKE": EKE,
         "damping": np.einsum("...k,kj,...j->...", s.S, Kv, s.S) + a * EKE,  # S' Kv S + alpha E' Kp E
         "M_u_term": quad(s.S, M - arm.M(q, arm.theta_k), qdd_d + a * Edot),  # S' M_u (qdd_d + alpha Edot)
+        "M": M, "Mdot": Mdot, "Sdot": Sdot, "Edot": Edot,  # for the shifted function's checks
     }
     return q, V, Vdot, parts
+
+
+#: the shifts of Theorem 1's shifted function the sampler checks, as shares of alpha
+SHIFT_SHARES = (0.125, 0.375, 0.5, 0.75)
+
+
+def shifted_loop(P: Problem, s: LoopState, parts: dict, b: float):
+    """``(||Z||, V_b, V_b dot)`` of the shifted function ``V_b = Z'M Z / 2 + E'(Kp + (alpha - b) Kv) E / 2``,
+    ``Z = Edot + b E``, from the true closed loop (`closed_loop`'s parts)."""
+    a, d = P.lemma.alpha, P.design
+    delta = a - b
+    K = d.Kp + delta * d.Kv
+    Z = s.S - delta * s.E
+    Zdot = parts["Sdot"] - delta * parts["Edot"]
+    EKE = np.einsum("...k,kj,...j->...", s.E, K, s.E)
+    Vb = 0.5 * quad(Z, parts["M"], Z) + 0.5 * EKE
+    Vbdot = (quad(Z, parts["M"], Zdot) + 0.5 * quad(Z, parts["Mdot"], Z)
+             + np.einsum("...k,kj,...j->...", s.E, K, parts["Edot"]))
+    return norm(Z), Vb, Vbdot
 
 
 def lyapunov_checks(P: Problem, s: LoopState) -> dict[str, np.ndarray]:
@@ -365,6 +385,15 @@ def lyapunov_checks(P: Problem, s: LoopState) -> dict[str, np.ndarray]:
         rhs_w = w_bound(pl, nE, nS)
         out["Wdot"] = excess(parts["Wdot"], rhs_w, scale=pl.kv * nS * nS + abs(rhs_w))
         out["V_U"] = excess(V, 0.5 * pl.m2 * nS * nS + 0.5 * pl.kp_top * nE * nE)  # V* <= V*_U(||E||, ||S||)
+        if L.c_k is not None:  # the shifted function: V_b dot <= P_b(||E||, ||Z||), and V_b's bounds
+            for share in SHIFT_SHARES:
+                sp = shifted_plane(pl, share * pl.alpha, L.c_k, c.m1.bound, L.kv_max)
+                nZ, Vb, Vbdot = shifted_loop(P, s, parts, sp.b)
+                Pb = vdot_shifted(sp, nE, nZ)
+                damp = sp.b * sp.k * nE * nE + (pl.kv + (pl.alpha - sp.b) * sp.m1) * nZ * nZ
+                out[f"shifted_{share:g}"] = excess(Vbdot, Pb, scale=damp + abs(Pb))
+                out[f"shifted_{share:g}_U"] = excess(Vb, 0.5 * pl.m2 * nZ * nZ + 0.5 * sp.k_top * nE * nE)
+                out[f"shifted_{share:g}_E"] = excess(0.5 * sp.k * nE * nE, Vb)
     return _masked(out, P.inside(q))
 
 
