@@ -54,6 +54,15 @@ def _plane(factor: float, *fields: str):
     return make
 
 
+def _shifted(factor: float, *fields: str):
+    """`_plane`'s change, for the shifted function's checks (which read the plane's coefficients too): they
+    exist only where the Lemma carries c_k."""
+    make = _plane(factor, *fields)
+    plane_value = make.value
+    make.value = lambda P: plane_value(P) if P.lemma.c_k is not None else 0.0
+    return make
+
+
 _MODEL_ERROR = ("m3", "lambda3", "v_d", "c_u", "c_u_prime", "f_d", "g0")
 
 
@@ -94,6 +103,10 @@ CASES = [
     ("plane: damping enlarged 25%", "lyapunov", "16b_plane", _plane(1.25, "kp", "kv")),
     ("W: model error halved", "lyapunov", "Wdot", _plane(0.5, *_MODEL_ERROR)),
     ("V*_U: m2 shrunk 10%", "lyapunov", "V_U", _plane(0.9, "m2", "kp_top")),
+    # the shifted function at b = alpha / 2: the same model error, and its damping b k e^2 + (kv + ...) z^2
+    ("shifted: model error halved", "lyapunov", "shifted_0.5", _shifted(0.5, *_MODEL_ERROR)),
+    ("shifted: damping enlarged 25%", "lyapunov", "shifted_0.5", _shifted(1.25, "kp", "kv")),
+    ("V_bU: m2 shrunk 10%", "lyapunov", "shifted_0.5_U", _shifted(0.9, "m2", "kp_top")),
 ]
 
 
@@ -106,6 +119,10 @@ LOOSE = {
         "on the Pelican (13b) holds with its betas halved at all 4,000 seeded states (worst excess -0.17; "
         "-0.58 at the true betas, +0.38 at 0.3 of them): at its alpha of 6, beta4 = c_u k_alpha counts the "
         "whole ||y|| as joint speed, which S and alpha E seldom both reach",
+    ("pelican-payload", "shifted: model error halved"):
+        "on the Pelican the shifted function's bound holds with its model error halved at all 4,000 seeded "
+        "states (worst excess -0.003 at b = alpha / 2, 0.007 at 3 alpha / 4): its 1 kg payload's share of the "
+        "bound is small beside the damping terms, and the damping case catches a wrong bound there",
 }
 
 _TRUE: dict[tuple[str, str], dict] = {}

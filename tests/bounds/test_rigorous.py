@@ -257,3 +257,32 @@ def test_the_stacked_coriolis_bound_holds_for_every_direction_and_is_sharp_at_a_
     th = arm.box.nominal
     assert np.linalg.norm(np.hstack([arm.Vm(q, e, th) - arm.Vm(q, e, arm.theta_k) for e in np.eye(n)]),
                           2) <= at.max() * (1 + 1e-9) + 1e-12
+
+
+@pytest.mark.parametrize("name", ["slotine-li-2link", "pelican-payload", "planar3-coulomb"])
+def test_c_k_encloses_pinocchios_coriolis_matrix(name):
+    """c_k = sup ||Vm_k(q, v)|| over unit v (`c_k_upper`'s branch and bound) is at least the norm of
+    Pinocchio's Coriolis matrix of the nominal robot (an independent implementation of the same Christoffel
+    form) at 3,000 random states; the check can fail: 0.9 times the sampled sup is exceeded there."""
+    import pinocchio as pin
+
+    from certify.bounds.evaluators import c_k_upper
+
+    out = fast_outcome(name)
+    arm, sampled = out.arm, out.constants.c_k
+    enc = arm.enclosures()
+    joints = list(enc.inertial_joints)
+    jb = np.array([[-np.pi, np.pi]] * arm.n)
+    lo, hi = jb[joints, 0][None, :], jb[joints, 1][None, :]
+    bound = maximize_bound(c_k_upper(enc), lo, hi, [0], sampled.sampled, max_boxes=2_000).bound
+    model = arm.pinocchio_model(arm.theta_k)
+    data = model.createData()
+    rng = np.random.default_rng(7)
+    seen = 0.0
+    for _ in range(3000):
+        q = rng.uniform(-np.pi, np.pi, arm.n)
+        v = rng.normal(size=arm.n)
+        C = np.array(pin.computeCoriolisMatrix(model, data, q, v))
+        seen = max(seen, float(np.linalg.norm(C, 2) / np.linalg.norm(v)))
+    assert seen <= bound
+    assert seen > 0.9 * sampled.sampled

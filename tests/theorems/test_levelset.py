@@ -192,3 +192,80 @@ def test_the_plane_never_does_worse_than_the_ball(path):
     assert t1["ultimate_level"] <= t1["lambda_U"] * t1["r1"] ** 2 * (1 + 1e-12)
     assert t1["ultimate_bound_E"] <= t1["ultimate_bound_E_16b"]
     assert t1["ultimate_bound_E_16b"] >= 1.8 * t1["ultimate_bound_E"]
+
+
+# ---- the shifted function V_b (certify.theorems.levelset.shifted_level) -----------------------------------
+@st.composite
+def shifted(draw):
+    """A shifted plane at a share of alpha, with the constants c_k and m1 (m1 <= m2) drawn too."""
+    from certify.theorems.levelset import shifted_plane
+
+    p = draw(planes())
+    b = p.alpha * draw(_floats(0.02, 0.98))
+    m1 = p.m2 * draw(_floats(0.001, 1.0))
+    return shifted_plane(p, b, draw(_floats(0.0, 5.0)), m1, p.kv * draw(_floats(1.0, 3.0)))
+
+
+def _shifted_grid_sup(sp, e_max: float, z_max: float) -> float:
+    """max V_bU over the grid points of the box where P_b >= 0 (floating point)."""
+    from certify.theorems.levelset import vdot_shifted
+
+    e, z = np.meshgrid(np.linspace(0.0, e_max, GRID), np.linspace(0.0, z_max, GRID), indexing="ij")
+    ok = vdot_shifted(sp, e, z) >= 0.0
+    vu = 0.5 * sp.plane.m2 * z * z + 0.5 * sp.k_top * e * e
+    return float(np.max(np.where(ok, vu, 0.0)))
+
+
+@settings(max_examples=60, deadline=None, database=None)
+@given(sp=shifted(), e_frac=_floats(0.05, 1.0), z_frac=_floats(0.05, 1.0))
+def test_the_shifted_enclosure_is_never_below_a_dense_grid(sp, e_frac, z_frac):
+    from certify.theorems.levelset import shifted_level
+
+    r = _r1(sp.plane)
+    e_max, z_max = e_frac * r, z_frac * r * (1.0 + sp.plane.alpha)
+    level = shifted_level(sp, e_max, z_max)
+    seen = _shifted_grid_sup(sp, e_max, z_max)
+    assert level.level >= seen * (1 - 1e-12), (level, seen)
+    assert level.level <= 0.5 * (sp.plane.m2 * z_max**2 + sp.k_top * e_max**2) * (1 + 1e-12)
+
+
+def test_the_shifted_coefficients_are_weyl_bounds():
+    """k and k_top bound the extreme eigenvalues of Kp + (alpha - b) Kv for symmetric gains with those
+    spectra; a k made 10 % too large is above lambda_min for some pair (the check can fail)."""
+    from certify.theorems.levelset import shifted_plane
+
+    rng = np.random.default_rng(3)
+    worst_low = np.inf
+    for _ in range(200):
+        Q1, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        Q2, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        Kp = Q1 @ np.diag(rng.uniform(10, 100, 3)) @ Q1.T
+        Kv = Q2 @ np.diag(rng.uniform(5, 50, 3)) @ Q2.T
+        lp, lv = np.linalg.eigvalsh(Kp), np.linalg.eigvalsh(Kv)
+        p = PlaneBound(2.0, lp[0], lv[0], lp[-1], 1.0, *([0.0] * 7))
+        sp = shifted_plane(p, 0.5, 0.0, 0.5, lv[-1])
+        lk = np.linalg.eigvalsh(Kp + 1.5 * Kv)
+        assert sp.k <= lk[0] * (1 + 1e-12) and sp.k_top >= lk[-1] * (1 - 1e-12)
+        worst_low = min(worst_low, lk[0] / sp.k)
+    assert worst_low < 1.1  # Weyl's bound is attained nearly: 1.1 k would exceed lambda_min somewhere
+
+
+def test_the_shifted_grid_check_can_fail():
+    """A shifted level made 10 % too small is caught by the grid on a payload-like plane."""
+    from certify.theorems.levelset import shifted_level, shifted_plane
+
+    p = PlaneBound(4.0, 50.0, 200.0, 50.0, 8.2, 1.56, 1.69, 1.1, 0.5, 0.5, 0.0, 0.0)
+    sp = shifted_plane(p, 2.0, 2.0, 0.113, 200.0)
+    level = shifted_level(sp, 0.05, 1.0).level
+    seen = _shifted_grid_sup(sp, 0.05, 1.0)
+    assert seen > 0 and 0.9 * level < seen <= level
+
+
+def test_the_shifted_function_beats_v_star_on_slotine_li():
+    """On the Slotine-Li arm the shifted function's ultimate bound on ||E|| is below V*'s at the same design
+    (the reason it exists: there m1 is small, the alpha large, and the cross term of V* binds)."""
+    from tests.conftest import fast_outcome
+
+    t1 = fast_outcome("slotine-li-2link").theorem1
+    assert t1.shift is not None and 0 < t1.shift < t1.lemma.alpha
+    assert t1.ultimate_E < t1.ultimate_E_V
