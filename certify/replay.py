@@ -21,7 +21,8 @@ Layout (all keys required; numbers finite)::
     y0: (2n,) initial error [E0; S0]; adversarial_friction: bool
     controller: {alpha, Kp (n, n), Kv (n, n)}
     bounds: {lambda_L, lambda_U, r1, ultimate_bound_E, rest_time (s or null), torque ((n,) N m or null),
-            ultimate_level (J; optional: written since issue 13, without it the level is lambda_U r1^2)}
+            ultimate_level (J; optional: written since issue 13, without it the level is lambda_U r1^2),
+            shift_b (1/s), shift_level (J) (optional, together: Theorem 1's shifted function V_b)}
 """
 
 from __future__ import annotations
@@ -90,6 +91,8 @@ class Counterexample:
     torque: tuple[float, ...] | None
     source: str = ""
     ultimate_level: float | None = None
+    shift_b: float | None = None
+    shift_level: float | None = None
 
     @property
     def n(self) -> int:
@@ -122,6 +125,7 @@ class Counterexample:
                 "ultimate_bound_E": self.ultimate_bound_E, "rest_time": self.rest_time,
                 "torque": list(self.torque) if self.torque is not None else None,
                 **({} if self.ultimate_level is None else {"ultimate_level": self.ultimate_level}),
+                **({} if self.shift_b is None else {"shift_b": self.shift_b, "shift_level": self.shift_level}),
             },
         }
 
@@ -156,6 +160,8 @@ def counterexample(outcome: Outcome, spec_path: str) -> Counterexample:
         rest_time=float(b.rest_time) if b.rest_time is not None else None,
         torque=floats(b.torque) if b.torque is not None else None,
         ultimate_level=float(b.ultimate_level) if b.ultimate_level is not None else None,
+        shift_b=float(b.shift) if b.shift is not None else None,
+        shift_level=float(b.shift_level) if b.shift is not None else None,
     )
 
 
@@ -281,7 +287,7 @@ _TOP = ("schema", "spec", "spec_sha256", "run", "violation", "theta", "theta_nam
         "adversarial_friction", "controller", "bounds")
 _CONTROLLER = ("alpha", "Kp", "Kv")
 _BOUNDS = ("lambda_L", "lambda_U", "r1", "ultimate_bound_E", "rest_time", "torque")
-_BOUNDS_OPTIONAL = ("ultimate_level",)  # written since issue 13; a file without it is held to lambda_U r1^2
+_BOUNDS_OPTIONAL = ("ultimate_level", "shift_b", "shift_level")  # written since issue 13; a file without it is held to lambda_U r1^2
 
 
 def load_counterexample(path: str | os.PathLike[str]) -> Counterexample:
@@ -369,8 +375,15 @@ def _validate(doc: object, file: str) -> Counterexample:
     level = None
     if "ultimate_level" in b:
         level = c.number(b["ultimate_level"], "bounds.ultimate_level", 0.0, BIG)
+    shift = shift_level = None
+    if ("shift_b" in b) != ("shift_level" in b):
+        c.fail("bounds.shift_b", "shift_b and shift_level come together (the shifted function's b and level)",
+               b.get("shift_b", b.get("shift_level")))
+    if "shift_b" in b:
+        shift = c.number(b["shift_b"], "bounds.shift_b", 0.0, alpha)
+        shift_level = c.number(b["shift_level"], "bounds.shift_level", 0.0, BIG)
     return Counterexample(spec, sha, run, violation, theta, names, y0, adversarial, alpha, Kp, Kv, lam_L,
-                          lam_U, r1, ult, rest, torque, file, level)
+                          lam_U, r1, ult, rest, torque, file, level, shift, shift_level)
 
 
 # ---- replaying ---------------------------------------------------------------------------------------------
@@ -463,7 +476,8 @@ def replay(cx: Counterexample, *, allow_changed_spec: bool = False) -> ReplayRes
 
     bounds = Bounds(alpha=cx.alpha, Kp=np.array(cx.Kp), Kv=np.array(cx.Kv), lambda_L=cx.lambda_L,
                     lambda_U=cx.lambda_U, r1=cx.r1, ultimate_E=cx.ultimate_bound_E, rest_time=cx.rest_time,
-                    torque=cx.torque, ultimate_level=cx.ultimate_level)
+                    torque=cx.torque, ultimate_level=cx.ultimate_level, shift=cx.shift_b,
+                    shift_level=cx.shift_level)
     loop = ClosedLoop.of(spec, arm, traj, bounds)
     saved = RunSpec(cx.run, np.array(cx.theta), np.array(cx.y0), cx.adversarial_friction)
     return ReplayResult(cx, simulate(loop, saved), loop.duration, changed)

@@ -21,6 +21,8 @@ Checks, each a soundness failure when violated beyond integration slack:
 - the invariant level: ``V*(t) <= max(V*(0), c*)`` for all t, c* Theorem 1's ultimate level
   (``lambda_U r1^2`` where none is given);
 - the envelope ``||y(t)|| <= sqrt(max(V*(0), c*) / lambda_L)``;
+- where Theorem 1's bound comes from its shifted function ``V_b`` (docs/math.md), ``V_b(t) <= max(V_b(0),
+  shift_level)`` for all t;
 - a run from y(0) = 0 (inside the ultimate set) keeps ``||E(t)|| <= ultimate_bound_E``;
 - under Theorem 2, V* does not grow once the trajectory has stopped;
 - with torque limits, ``|T_i(t)|`` stays within its certified bound.
@@ -90,6 +92,8 @@ class Bounds:
     rest_time: float | None  # Theorem 2 holds and the trajectory stops here
     torque: tuple[float, ...] | None = None  # certified per-joint bounds on |T_i| (torque limits given)
     ultimate_level: float | None = None  # c* of Theorem 1 (None: lambda_U r1^2, (16b)'s ball)
+    shift: float | None = None  # b of Theorem 1's shifted function V_b, when it gives ultimate_E
+    shift_level: float | None = None  # its level: V_b(t) <= max(V_b(0), shift_level)
 
     @classmethod
     def of(cls, design, theorem1, rest_time: float | None) -> Bounds:
@@ -97,7 +101,7 @@ class Bounds:
         holds; ``rest_time`` when Theorem 2 holds."""
         t1, lem = theorem1, theorem1.lemma
         return cls(design.alpha, design.Kp, design.Kv, lem.lambda_L, lem.lambda_U, t1.r1, t1.ultimate_E,
-                   rest_time, design.certified_torque, t1.ultimate_level)
+                   rest_time, design.certified_torque, t1.ultimate_level, t1.shift, t1.shift_level)
 
 
 @dataclass(frozen=True)
@@ -154,6 +158,8 @@ class RunResult:
     work_cap: int  # the work it was allowed
     t_reached: float  # s: where the integration stopped (the duration when finished)
     message: str = ""  # the integrator's, when it failed
+    V_shift: np.ndarray | None = None  # (T,) the shifted function V_b, when the bounds have one
+    level_shift: float | None = None  # max(V_b(0), shift_level)
 
     @property
     def ok(self) -> bool:
@@ -289,8 +295,14 @@ def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | 
     V = np.array([0.5 * s @ m @ s + 0.5 * e @ Kp @ e for s, m, e in zip(S, M, E, strict=True)])  # (15)
     c_star = bounds.ultimate_level if bounds.ultimate_level is not None else bounds.lambda_U * bounds.r1**2
     level = max(V[0], c_star)
+    Vb = level_b = None
+    if bounds.shift is not None and bounds.shift_level is not None:  # V_b = Z'M Z / 2 + E'K E / 2
+        d = a - bounds.shift
+        Z, K = S - d * E, Kp + d * Kv
+        Vb = np.array([0.5 * z @ m @ z + 0.5 * e @ K @ e for z, m, e in zip(Z, M, E, strict=True)])
+        level_b = max(float(Vb[0]), bounds.shift_level)
     res = RunResult(run, t, E, S, V, torque, X[:, :n], math.sqrt(level / bounds.lambda_L), level, (), status,
-                    used, cap, t_end, message)
+                    used, cap, t_end, message, Vb, level_b)
     return replace(res, violations=tuple(_violations(res, bounds, duration)))
 
 
@@ -364,6 +376,19 @@ def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
     if r.V.max() > r.level * (1 + SLACK) + V_abs:
         k = int(r.V.argmax())
         viol.append(f"V* = {r.V[k]:.6g} at t = {t[k]:.4g} s exceeds the invariant level {r.level:.6g}")
+    if r.V_shift is not None and r.level_shift is not None:
+        # the same integration noise in V_b: y_abs in E, (1 + alpha - b) y_abs in Z = S - (alpha - b) E, weighed
+        # by M (at most 2 lambda_U) and by K = Kp + (alpha - b) Kv
+        d = bounds.alpha - bounds.shift
+        k_top = float(np.linalg.eigvalsh(bounds.Kp + d * bounds.Kv)[-1])
+        z_abs = (1.0 + d) * y_abs
+        z_max = float(np.sqrt(((r.S - d * r.E) ** 2).sum(1)).max())
+        Vb_abs = (bounds.lambda_U * (2.0 * z_max + z_abs) * z_abs
+                  + 0.5 * k_top * (2.0 * float(r.E_norm.max()) + y_abs) * y_abs)
+        if r.V_shift.max() > r.level_shift * (1 + SLACK) + Vb_abs:
+            k = int(r.V_shift.argmax())
+            viol.append(f"V_b = {r.V_shift[k]:.6g} at t = {t[k]:.4g} s exceeds the shifted function's invariant "
+                        f"level {r.level_shift:.6g}")
     if yn.max() > r.envelope_y * (1 + SLACK) + y_abs:
         k = int(yn.argmax())
         viol.append(f"||y|| = {yn[k]:.6g} at t = {t[k]:.4g} s leaves the envelope {r.envelope_y:.6g}")

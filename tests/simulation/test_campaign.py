@@ -86,6 +86,27 @@ def test_a_too_small_ultimate_bound_is_caught():
     assert any("invariant level" in v for v in bad3.violations)
 
 
+def test_runs_are_held_to_the_shifted_functions_level():
+    """Where the ultimate bound comes from the shifted function V_b, every run keeps V_b(t) <= max(V_b(0),
+    shift_level) (docs/math.md): a run from rest and one from the sphere pass, and the same runs held to a
+    level 1,000 times too small are caught."""
+    out = fast_outcome("slotine-li-2link")
+    true = _bounds(out)
+    assert true.shift is not None and true.shift_level is not None
+    fr = out.spec.robot.friction
+    rng = np.random.default_rng(2)
+    y0 = rng.normal(size=4)
+    runs = [RunSpec("from rest", out.arm.box.hi.copy(), np.zeros(4)),
+            RunSpec("sphere", out.arm.box.lo.copy(), out.spec.initial_error * y0 / np.linalg.norm(y0))]
+    for run in runs:
+        ok = simulate(ClosedLoop(out.arm, out.trajectory, true, 3.0, np.array(fr.coulomb), fr.disturbance), run)
+        assert ok.V_shift is not None and not ok.violations, ok.violations
+        assert ok.V_shift.max() <= ok.level_shift * (1 + 1e-3)
+    low = dataclasses.replace(true, shift_level=true.shift_level * 1e-3)
+    bad = simulate(ClosedLoop(out.arm, out.trajectory, low, 3.0, np.array(fr.coulomb), fr.disturbance), runs[0])
+    assert any("shifted function" in v for v in bad.violations)
+
+
 def test_runs_are_held_to_the_certified_torque_bounds():
     """With torque limits the certificate bounds |T_i| over the certified set: a run within it passes, and a
     torque bound below what the run needs is caught, naming the joint."""
