@@ -84,7 +84,7 @@ def test_the_controller_variants_load(kind):
     (controller,) = _blocks(kind)
     spec = parse_spec(_with_controller(_spec(), controller), "my-arm.yaml")
     if kind == "gains":  # what `certify check` gates: gains given
-        assert spec.controller.Kp is not None and spec.controller.alpha == 10.13
+        assert spec.controller.Kp is not None and spec.controller.alpha == 20.5
     else:
         assert spec.controller.Kp is None and spec.controller.limits.kv_max == 3
 
