@@ -125,7 +125,8 @@ class Counterexample:
                 "ultimate_bound_E": self.ultimate_bound_E, "rest_time": self.rest_time,
                 "torque": list(self.torque) if self.torque is not None else None,
                 **({} if self.ultimate_level is None else {"ultimate_level": self.ultimate_level}),
-                **({} if self.shift_b is None else {"shift_b": self.shift_b, "shift_level": self.shift_level}),
+                **({} if self.shift_b is None
+                   else {"shift_b": self.shift_b, "shift_level": self.shift_level}),
             },
         }
 
@@ -287,7 +288,9 @@ _TOP = ("schema", "spec", "spec_sha256", "run", "violation", "theta", "theta_nam
         "adversarial_friction", "controller", "bounds")
 _CONTROLLER = ("alpha", "Kp", "Kv")
 _BOUNDS = ("lambda_L", "lambda_U", "r1", "ultimate_bound_E", "rest_time", "torque")
-_BOUNDS_OPTIONAL = ("ultimate_level", "shift_b", "shift_level")  # written since issue 13; a file without it is held to lambda_U r1^2
+# written since issue 13: a file without ultimate_level is held to lambda_U r1^2, one without shift_b and
+# shift_level to no shifted function
+_BOUNDS_OPTIONAL = ("ultimate_level", "shift_b", "shift_level")
 
 
 def load_counterexample(path: str | os.PathLike[str]) -> Counterexample:

@@ -199,7 +199,8 @@ def c_k_upper(enc: Enclosures):
         A = enc.Vm_k_at(c, np.broadcast_to(np.eye(n), (len(lo), n, n)))  # (N, 1, k, i, j) = C_k[i, j]
         shape = A.inf.shape[:2] + (n * n, n)
         order = (0, 1, 2, 4, 3)
-        St = ival.Interval(np.transpose(A.inf, order).reshape(shape), np.transpose(A.sup, order).reshape(shape))
+        St = ival.Interval(np.transpose(A.inf, order).reshape(shape),
+                           np.transpose(A.sup, order).reshape(shape))
         return flat_max(norm_upper(St))
 
     return evaluate

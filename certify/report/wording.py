@@ -14,7 +14,8 @@ import numpy as np
 
 from ..synthesis.search import ROOM
 
-__all__ = ["BETAS", "CHAIN_COLUMNS", "CONSTANT_ROWS", "OPTIONAL_CONSTANTS", "REFERENCES", "SYMBOLS", "VERDICT_WORDS", "chain_rows",
+__all__ = ["BETAS", "CHAIN_COLUMNS", "CONSTANT_ROWS", "OPTIONAL_CONSTANTS", "REFERENCES", "SYMBOLS",
+           "VERDICT_WORDS", "chain_rows",
            "gain_sentence", "gap", "gate", "matrix", "num", "on_limits", "passed", "required_tracking_error",
            "robot_sentence"]
 

@@ -377,8 +377,8 @@ def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
         k = int(r.V.argmax())
         viol.append(f"V* = {r.V[k]:.6g} at t = {t[k]:.4g} s exceeds the invariant level {r.level:.6g}")
     if r.V_shift is not None and r.level_shift is not None:
-        # the same integration noise in V_b: y_abs in E, (1 + alpha - b) y_abs in Z = S - (alpha - b) E, weighed
-        # by M (at most 2 lambda_U) and by K = Kp + (alpha - b) Kv
+        # the same integration noise in V_b: y_abs in E, (1 + alpha - b) y_abs in Z = S - (alpha - b) E,
+        # weighed by M (at most 2 lambda_U) and by K = Kp + (alpha - b) Kv
         d = bounds.alpha - bounds.shift
         k_top = float(np.linalg.eigvalsh(bounds.Kp + d * bounds.Kv)[-1])
         z_abs = (1.0 + d) * y_abs
@@ -387,8 +387,8 @@ def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
                   + 0.5 * k_top * (2.0 * float(r.E_norm.max()) + y_abs) * y_abs)
         if r.V_shift.max() > r.level_shift * (1 + SLACK) + Vb_abs:
             k = int(r.V_shift.argmax())
-            viol.append(f"V_b = {r.V_shift[k]:.6g} at t = {t[k]:.4g} s exceeds the shifted function's invariant "
-                        f"level {r.level_shift:.6g}")
+            viol.append(f"V_b = {r.V_shift[k]:.6g} at t = {t[k]:.4g} s exceeds the shifted function's "
+                        f"invariant level {r.level_shift:.6g}")
     if yn.max() > r.envelope_y * (1 + SLACK) + y_abs:
         k = int(yn.argmax())
         viol.append(f"||y|| = {yn[k]:.6g} at t = {t[k]:.4g} s leaves the envelope {r.envelope_y:.6g}")

@@ -172,11 +172,12 @@ def ultimate_level(p: PlaneBound, r1: float, budget: int = CELL_BUDGET) -> Ultim
 
 @dataclass(frozen=True)
 class ShiftedPlane:
-    """The bound on the derivative of the shifted function ``V_b = Z'M Z / 2 + E'K E / 2``, ``Z = Edot + b E``,
-    ``K = Kp + (alpha - b) Kv``, ``0 < b < alpha`` (docs/math.md, "A shifted function"):
+    """The bound on the derivative of the shifted function ``V_b = Z'M Z / 2 + E'K E / 2``,
+    ``Z = Edot + b E``, ``K = Kp + (alpha - b) Kv``, ``0 < b < alpha`` (docs/math.md, "A shifted function"):
 
     ``V_b dot <= P_b(e, z) = -b k e^2 - (kv + (alpha - b) m1) z^2 + (alpha - b) (b m2 + c_k w) z e
-    + z h_b(e, z)``, ``w = v_d + z + b e``, h_b the model error of `PlaneBound` with the shift (`_model_error`);
+    + z h_b(e, z)``, ``w = v_d + z + b e``, h_b the model error of `PlaneBound` with the shift
+    (`_model_error`);
     ``V_b <= V_bU = m2 z^2 / 2 + k_top e^2 / 2``. ``k``, ``k_top``: lower and upper ends of K's extreme
     eigenvalues, ``kp + (alpha - b) kv`` and ``kp_top + (alpha - b) kv_top`` (Weyl).
     """

@@ -42,7 +42,8 @@ class Theorem1:
     ultimate_level : c*, J; ultimate_E_16b : the ultimate bound on ||E|| of (16b)'s ball alone,
         ``r1 sqrt(2 lambda_U / lambda_min(Kp))``, rad (what the paper's own bound gives, for comparison)
     ultimate_y : ``sqrt(c* / lambda_L)``; ultimate_E : the smaller of ``ultimate_E_V = sqrt(2 c* /
-        lambda_min(Kp))`` and the shifted function's ``sqrt(2 shift_level / lambda_min(Kp + (alpha - b) Kv))``,
+        lambda_min(Kp))`` and the shifted function's
+        ``sqrt(2 shift_level / lambda_min(Kp + (alpha - b) Kv))``,
         rad; shift : the b of the shifted function ``V_b`` when it gives the smaller (else None), and
         shift_level its ultimate level (`certify.theorems.levelset.shifted_level`), J
     envelope_y, envelope_E, envelope_S : bounds on ||y||, ||E||, ||S|| for all t, from the invariant level

@@ -116,13 +116,13 @@ LOOSE = {
         "on the Panda (13b) holds with its betas halved at all 4,000 seeded states (worst excess -0.041): "
         "its chain of triangle inequalities is loose by more than 2x there",
     ("pelican-payload", "13b betas halved"):
-        "on the Pelican (13b) holds with its betas halved at all 4,000 seeded states (worst excess -0.17; "
-        "-0.58 at the true betas, +0.38 at 0.3 of them): at its alpha of 6, beta4 = c_u k_alpha counts the "
+        "on the Pelican (13b) holds with its betas halved at all 4,000 seeded states (worst excess -0.06; "
+        "-0.53 at the true betas, +0.57 at 0.3 of them): at its alpha of 35, beta4 = c_u k_alpha counts the "
         "whole ||y|| as joint speed, which S and alpha E seldom both reach",
     ("pelican-payload", "shifted: model error halved"):
         "on the Pelican the shifted function's bound holds with its model error halved at all 4,000 seeded "
-        "states (worst excess -0.003 at b = alpha / 2, 0.007 at 3 alpha / 4): its 1 kg payload's share of the "
-        "bound is small beside the damping terms, and the damping case catches a wrong bound there",
+        "states (worst excess -0.003 at b = alpha / 2, 0.007 at 3 alpha / 4): its 1 kg payload's share of "
+        "the bound is small beside the damping terms, and the damping case catches a wrong bound there",
 }
 
 _TRUE: dict[tuple[str, str], dict] = {}

@@ -99,11 +99,13 @@ def test_runs_are_held_to_the_shifted_functions_level():
     runs = [RunSpec("from rest", out.arm.box.hi.copy(), np.zeros(4)),
             RunSpec("sphere", out.arm.box.lo.copy(), out.spec.initial_error * y0 / np.linalg.norm(y0))]
     for run in runs:
-        ok = simulate(ClosedLoop(out.arm, out.trajectory, true, 3.0, np.array(fr.coulomb), fr.disturbance), run)
+        ok = simulate(ClosedLoop(out.arm, out.trajectory, true, 3.0, np.array(fr.coulomb), fr.disturbance),
+                      run)
         assert ok.V_shift is not None and not ok.violations, ok.violations
         assert ok.V_shift.max() <= ok.level_shift * (1 + 1e-3)
     low = dataclasses.replace(true, shift_level=true.shift_level * 1e-3)
-    bad = simulate(ClosedLoop(out.arm, out.trajectory, low, 3.0, np.array(fr.coulomb), fr.disturbance), runs[0])
+    loop = ClosedLoop(out.arm, out.trajectory, low, 3.0, np.array(fr.coulomb), fr.disturbance)
+    bad = simulate(loop, runs[0])
     assert any("shifted function" in v for v in bad.violations)
 
 
