@@ -91,13 +91,14 @@ CASES = [
     ("13b betas halved", "lemma13", "13b", _lemma(0.5, "beta3", "beta4", betas=True)),
     ("lambda_U shrunk 10%", "lyapunov", "16a_upper", _lemma(0.9, "lambda_U")),
     # (16b) inherits (13)'s slack, and more at the large alphas the synthesis now picks (lambda2 m3 grows as
-    # alpha^2): the worst sampled state sits 10-36 % inside it (measured: excess -0.10 on planar2-payload,
-    # -0.24 on planar2-com-length, -0.36 on slotine-li-2link at the true xi1), so 25 % is not always seen;
-    # 50 % is (excess >= 0.05 on each)
-    ("xi1 enlarged 50%", "lyapunov", "16b", _lemma(1.5, "xi1")),
+    # alpha^2): the worst sampled state sits 8-59 % inside it (measured at the true xi1: -0.08 on the Pelican,
+    # -0.12 on planar2-payload, -0.38 on planar3-coulomb, -0.59 on slotine-li-2link), so 50 % is not always
+    # seen; doubling xi1 is (excess 0.026 on slotine-li-2link, 0.047 on planar2-payload, >= 0.13 elsewhere)
+    ("xi1 doubled", "lyapunov", "16b", _lemma(2.0, "xi1")),
     ("xi0 dropped", "lyapunov", "16b", _lemma(0.0, "xi0")),
-    # at rest too: slotine-li-2link's worst state sits 14 % inside (excess -0.136 at 1.1, -0.0003 at 1.25)
-    ("xi1* enlarged 50%", "rest", "16b_rest", _rest(1.5)),
+    # at rest too, at the new alphas: slotine-li-2link's worst state sits 70 % inside (excess -0.70 at the true
+    # xi1*, -0.27 at 1.5, +0.045 at 2; the other Slotine-Li problems +0.42 and +0.48 at 2)
+    ("xi1* doubled", "rest", "16b_rest", _rest(2.0)),
     # the plane bound and W's: their model-error part is (13)'s chain again, so it is halved as the betas are
     ("plane: model error halved", "lyapunov", "16b_plane", _plane(0.5, *_MODEL_ERROR)),
     ("plane: damping enlarged 25%", "lyapunov", "16b_plane", _plane(1.25, "kp", "kv")),

@@ -69,27 +69,33 @@ def test_addendum_beats_baseline_when_alpha_above_one_pays():
     assert out.design.alpha > 1.0
     base = out.baseline.design
     assert base is not None and base.alpha < 1.0
-    assert out.design.lemma.xi1 > 2 * base.lemma.xi1
+    # what the synthesis minimises, the verified ultimate bound on ||E||, is less than half [6]'s
+    assert out.design.ultimate.ultimate_E < 0.5 * base.ultimate.ultimate_E
     assert np.allclose(base.Kp, base.Kp[0, 0] * np.eye(2)) and np.allclose(base.Kv, base.Kv[0, 0] * np.eye(2))
 
 
 def _sampled_torque(out, d, count=4000, seed=0) -> np.ndarray:
     """Per joint, the largest |T_i| of controller (14) (`certify.model.control_torque`, evaluated directly)
-    over states drawn in the set the design's torque bound covers: around the desired trajectory, with
-    ``||E|| <= e_max`` and ``||S|| <= s_max``, most of them near the spheres (planar2-payload has no joint
-    limits, so every q is in the operating set)."""
+    over states drawn in the set the design's torque bound covers: around the desired trajectory, in the
+    quarter ellipse ``(||E|| / e_max)^2 + (||S|| / s_axis)^2 <= 1`` that Theorem 1's invariant level spans
+    (``s_axis = sqrt(2 level / m1)``), with ``||S|| <= s_max`` (the envelope on ||S||), most of them near its
+    edge (planar2-payload has no joint limits, so every q is in the operating set)."""
     from certify.model import control_torque
 
     assert out.spec.robot.joint_limits is None
     rng = np.random.default_rng(seed)
     n, traj = d.Kp.shape[0], out.trajectory
 
-    def ball(radius: float) -> np.ndarray:
+    def directions() -> np.ndarray:
         v = rng.normal(size=(count, n))
-        return radius * v / np.linalg.norm(v, axis=1, keepdims=True) * rng.uniform(0.8, 1.0, (count, 1))
+        return v / np.linalg.norm(v, axis=1, keepdims=True)
 
+    s_axis = max(np.sqrt(2.0 * d.ultimate.level / out.constants.m1.bound), d.torque.s_max)
+    phi, r = rng.uniform(0.0, np.pi / 2, count), rng.uniform(0.8, 1.0, count)
+    e_norm = r * d.torque.e_max * np.cos(phi)
+    s_norm = np.minimum(r * s_axis * np.sin(phi), d.torque.s_max)
     t = rng.uniform(0.0, 2 * np.pi, count)  # one period of the sinusoid
-    E, S = ball(d.torque.e_max), ball(d.torque.s_max)
+    E, S = directions() * e_norm[:, None], directions() * s_norm[:, None]
     q_d, qd_d, qdd_d = traj.q(t), traj.qd(t), traj.qdd(t)
     q, qd = q_d - E, qd_d - (S - d.alpha * E)  # S = Edot + alpha E
     T = control_torque(out.arm, d.alpha, d.Kp, d.Kv, q, qd, q_d, qd_d, qdd_d)
