@@ -28,6 +28,9 @@ __all__ = ["PlaneBound", "plane_bound", "vdot_plane", "w_bound", "UltimateLevel"
 #: cells the branch and bound may evaluate (a budget of work, never of time, so the verdict does not depend
 #: on the machine); a budget that runs out leaves a valid but looser level
 CELL_BUDGET = 200_000
+#: the shifted function's search starts from a grid of this many cells a side (its region where P_b >= 0 is
+#: small beside the box of the envelopes: the grid saves the first rounds of splitting)
+SHIFTED_START = 8
 #: the search stops when the best cell's V*_U is known to this relative width
 REL_TOL = 1e-4
 
@@ -107,14 +110,18 @@ def _arr(x: np.ndarray) -> ival.Interval:
     return ival.Interval(x, x)
 
 
-def _search(keep, vu, p_float, e_max: float, s_max: float, budget: int) -> UltimateLevel:
+def _search(keep, vu, p_float, e_max: float, s_max: float, budget: int, start: int = 1) -> UltimateLevel:
     """``max(low, the largest V*_U bound of the cells kept)`` over ``[0, e_max] x [0, s_max]``: the search of
     `ultimate_level` and `shifted_level` (``keep``: cells where P may be >= 0, in intervals; ``vu``: the
-    upper function in intervals; ``p_float``: P in floating point at the cells' lower corners, to prune)."""
-    e0, e1 = np.array([0.0]), np.array([float(e_max)])
-    s0, s1 = np.array([0.0]), np.array([float(s_max)])
-    cells, low = 1, 0.0
-    floor = 1e-12 * vu(e1, s1).sup[0]  # the cell at the origin (where P = 0) never narrows relatively
+    upper function in intervals; ``p_float``: P in floating point at the cells' lower corners, to prune),
+    from a grid of ``start x start`` cells."""
+    g = np.arange(start + 1) / start  # grid lines as shares of each side (the last one exactly 1)
+    ge, gs = np.meshgrid(g * float(e_max), g * float(s_max), indexing="ij")
+    ge[-1, :], gs[:, -1] = float(e_max), float(s_max)
+    e0, e1 = ge[:-1, :-1].ravel(), ge[1:, 1:].ravel()
+    s0, s1 = gs[:-1, :-1].ravel(), gs[1:, 1:].ravel()
+    cells, low = len(e0), 0.0
+    floor = 1e-12 * float(np.max(vu(e1, s1).sup))  # the cell at the origin (P = 0) never narrows relatively
     while True:
         ok = keep(e0, e1, s0, s1)
         e0, e1, s0, s1 = e0[ok], e1[ok], s0[ok], s1[ok]
@@ -216,18 +223,22 @@ def shifted_level(sp: ShiftedPlane, e_max: float, z_max: float, budget: int = CE
     q = _interval_coefficients(p)
     B, Ck, M1, K, Kt = iv(sp.b), iv(sp.c_k), iv(sp.m1), iv(sp.k), iv(sp.k_top)
     D = q.alpha - B
+    # the scalar coefficients once (each an interval): P_b's cell bound is then a few array operations
+    c_e, c_z, c_ze, c_zew = B * K, q.kv + D * M1, D * B * q.m2, D * Ck
+    h0 = q.m3 * q.lambda3 + q.g0
+    h_z, h_e = q.alpha * q.m3, q.alpha * B * q.m3
 
     def keep(e0, e1, z0, z1) -> np.ndarray:
         E0, E1, Z0, Z1 = _arr(e0), _arr(e1), _arr(z0), _arr(z1)
         W1 = q.v_d + Z1 + B * E1
-        up = (-B * K * ival.sqr(E0) - (q.kv + D * M1) * ival.sqr(Z0) + D * (B * q.m2 + Ck * W1) * Z1 * E1
-              + Z1 * _model_error(q, E1, Z1, B)).sup
+        h = h0 + h_z * Z1 + h_e * E1 + W1 * (q.c_u_prime * W1 + q.f_d + q.c_u * Z1)  # h_b(e1, z1)
+        up = (Z1 * (E1 * (c_ze + c_zew * W1) + h) - c_e * ival.sqr(E0) - c_z * ival.sqr(Z0)).sup
         return ~(up < 0.0)  # a NaN keeps the cell
 
     def vu(e, z) -> ival.Interval:
         return 0.5 * q.m2 * ival.sqr(_arr(z)) + 0.5 * Kt * ival.sqr(_arr(e))
 
-    return _search(keep, vu, lambda e, z: vdot_shifted(sp, e, z), e_max, z_max, budget)
+    return _search(keep, vu, lambda e, z: vdot_shifted(sp, e, z), e_max, z_max, budget, start=SHIFTED_START)
 
 
 def s_envelope(p: PlaneBound, m1: float, e_env: float, s_env: float, s0: float) -> float | None:

@@ -73,10 +73,11 @@ class Theorem1:
     initial_error_covered: bool = False
 
 
-#: the shifts tried lie on the grid b = alpha k / SHIFTS, k = 1 .. SHIFTS - 1: every third (from k = 2), then
-#: the two beside the best of those (the bound is unimodal in b on every shipped problem; a missed optimum
-#: costs tightness, never soundness)
-SHIFTS = 16
+#: the shifts tried lie on the grid b = alpha k / SHIFTS, k = 1 .. SHIFTS - 1: every second (from k = 2), then
+#: the two beside the best of those (the bound is unimodal in b on every shipped problem, and flat near its
+#: minimum: within 0.7 % at the neighbours of the best of 16 on slotine-li-gains; a missed optimum costs
+#: tightness, never soundness)
+SHIFTS = 8
 
 
 def _shifted(lem: Lemma, m1: float, env_E: float, env_S: float):
@@ -99,7 +100,7 @@ def _shifted(lem: Lemma, m1: float, env_E: float, env_S: float):
                     done[k] = (b, level, E_b)
         return done[k]
 
-    coarse = [r for r in map(at, range(2, SHIFTS, 3)) if r is not None]
+    coarse = [r for r in map(at, range(2, SHIFTS, 2)) if r is not None]
     if coarse:
         k = round(min(coarse, key=lambda r: r[2])[0] / lem.alpha * SHIFTS)
         for j in (k - 1, k + 1):

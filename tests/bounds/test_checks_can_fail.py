@@ -96,8 +96,8 @@ CASES = [
     # seen; doubling xi1 is (excess 0.026 on slotine-li-2link, 0.047 on planar2-payload, >= 0.13 elsewhere)
     ("xi1 doubled", "lyapunov", "16b", _lemma(2.0, "xi1")),
     ("xi0 dropped", "lyapunov", "16b", _lemma(0.0, "xi0")),
-    # at rest too, at the new alphas: slotine-li-2link's worst state sits 70 % inside (excess -0.70 at the true
-    # xi1*, -0.27 at 1.5, +0.045 at 2; the other Slotine-Li problems +0.42 and +0.48 at 2)
+    # at rest too, at the new alphas: slotine-li-2link's worst state sits 70 % inside (excess -0.70 at the
+    # true xi1*, -0.27 at 1.5, +0.045 at 2; the other Slotine-Li problems +0.42 and +0.48 at 2)
     ("xi1* doubled", "rest", "16b_rest", _rest(2.0)),
     # the plane bound and W's: their model-error part is (13)'s chain again, so it is halved as the betas are
     ("plane: model error halved", "lyapunov", "16b_plane", _plane(0.5, *_MODEL_ERROR)),
