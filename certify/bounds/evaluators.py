@@ -144,11 +144,16 @@ def _stacked_upper(enc: Enclosures, c, v) -> np.ndarray:
     over every direction at once (MATH.md section 8.4), whatever the patch. (The norm of the tall stack
     [C_1; ...; C_n] bounds it too, but was never the smaller on four links: left out.)"""
     n = enc.n
-    A = enc.Vm_u_at(c, np.broadcast_to(np.eye(n), (len(v), n, n)), v)  # (N, W, k, i, j) = C_k[i, j]
-    order = (0, 1, 2, 4, 3)  # [C_1' ; ... ; C_n'] (n^2, n), the transpose of [C_1 ... C_n]: the same norm
-    shape = A.inf.shape[:2] + (n * n, n)
-    St = ival.Interval(np.transpose(A.inf, order).reshape(shape), np.transpose(A.sup, order).reshape(shape))
-    return norm_upper(St)
+    return _stack_norm(enc.Vm_u_at(c, np.broadcast_to(np.eye(n), (len(v), n, n)), v))
+
+
+def _stack_norm(A: ival.Interval) -> np.ndarray:
+    """``||[C_1 ... C_n]||_2`` from ``A (..., k, i, j) = C_k[i, j]``, through its transpose
+    ``[C_1' ; ... ; C_n']`` (n^2, n), which has the same norm."""
+    n = A.inf.shape[-1]
+    shape = A.inf.shape[:-3] + (n * n, n)
+    return norm_upper(ival.Interval(np.swapaxes(A.inf, -1, -2).reshape(shape),
+                                    np.swapaxes(A.sup, -1, -2).reshape(shape)))
 
 
 def c_u_upper(enc: Enclosures, tight: TightForms | None, known: float = -np.inf) -> PerVertex:
@@ -197,11 +202,7 @@ def c_k_upper(enc: Enclosures):
     def evaluate(lo, hi, _t):
         c = enc.Vm_k_coefficients(lo, hi)
         A = enc.Vm_k_at(c, np.broadcast_to(np.eye(n), (len(lo), n, n)))  # (N, 1, k, i, j) = C_k[i, j]
-        shape = A.inf.shape[:2] + (n * n, n)
-        order = (0, 1, 2, 4, 3)
-        St = ival.Interval(np.transpose(A.inf, order).reshape(shape),
-                           np.transpose(A.sup, order).reshape(shape))
-        return flat_max(norm_upper(St))
+        return flat_max(_stack_norm(A))
 
     return evaluate
 
