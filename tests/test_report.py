@@ -191,7 +191,8 @@ def test_an_optimum_on_a_limit_of_the_search_is_said():
 
     cert = json.loads((ROOT / "reports" / "planar2-payload" / "certificate.json").read_text())
     said = on_limits(cert)
-    assert "lambda_max(Kp) = kp_max" in said and "lambda_max(Kv) = kv_max" in said and "alpha" not in said
+    # its gains are the softest that reach s3 (Kp = kv_max / alpha, far below kp_max): Kv alone on its cap
+    assert "lambda_max(Kv) = kv_max" in said and "lambda_max(Kp)" not in said and "alpha" not in said
     assert said in render_markdown(cert) and said in render_html(html_data(cert))
     inside = copy.deepcopy(cert)
     inside["synthesis"]["recheck"].update(kp_limit_margin=10.0, kv_limit_margin=1e-3)
