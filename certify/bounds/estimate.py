@@ -197,11 +197,12 @@ def estimate_constants(
     exact_traj = trajectory.spec.kind in ("point-to-point", "bounds")
     how = "closed form" if exact_traj else "sampled over t, polished"
 
+    # the known model's Coriolis matrix over (q, unit v): its rows for the torque bound, its norm for c_k
+    known_v = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), True, jb)
     feedforward: dict[str, tuple[Bound, ...]] = {}
     if spec.controller.limits.torque is not None:
         say(Event("constants", "feedforward torque bounds"))
         known_q = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), False, jb)
-        known_v = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), True, jb)
         known_g = SearchSpace(arm, all_q, np.array([], dtype=int), False, jb)
         small = Budget(20_000, 5_000, 2, 1)
         rows_M, rows_V, rows_G = [], [], []
@@ -241,9 +242,8 @@ def estimate_constants(
     # last, so that the samples of the constants above do not depend on it
     c_k = None
     if len(rest) <= C_K_JOINTS:  # the known Coriolis matrix, for Theorem 1's shifted function
-        known = SearchSpace(arm, np.array(rest, dtype=int), np.array([], dtype=int), True, jb)
         with np.errstate(invalid="ignore", divide="ignore"):
-            c_k = _sup(known, lambda q, th, v: _spectral(arm.Vm(q, v, th)) / np.linalg.norm(v, axis=-1),
+            c_k = _sup(known_v, lambda q, th, v: _spectral(arm.Vm(q, v, th)) / np.linalg.norm(v, axis=-1),
                        budget, rng)
 
     return Constants(

@@ -80,8 +80,9 @@ class Theorem1:
 SHIFTS = 8
 
 
-def _shifted(lem: Lemma, m1: float, env_E: float, env_S: float):
-    """``(b, level, bound on ||E||)`` of the shifted function at the shifts tried: every state for all t has
+def _shifted(lem: Lemma, m1: float, env_E: float, env_S: float) -> tuple[float, float, float] | None:
+    """``(b, level, bound on ||E||)`` of the shifted function at the best of the shifts tried (None where
+    none gives a finite bound): every state for all t has
     ``||E|| <= env_E`` and ``||Edot + b E|| <= env_S + (alpha - b) env_E``, so eventually (and, from
     ``V_b(0) = 0``, always) ``V_b <= level`` (`shifted_level` over that box)."""
     a = iv(lem.alpha)
@@ -106,7 +107,8 @@ def _shifted(lem: Lemma, m1: float, env_E: float, env_S: float):
         for j in (k - 1, k + 1):
             if 0 < j < SHIFTS:
                 at(j)
-    return [r for r in done.values() if r is not None]
+    found = [r for r in done.values() if r is not None]
+    return min(found, key=lambda r: r[2]) if found else None
 
 
 def _not_proven(lem: Lemma, reason: str) -> Theorem1:
@@ -203,9 +205,9 @@ def theorem1(lem: Lemma, radius: float, m1: float, initial_error: float) -> Theo
     if covered and lem.c_k is not None and lem.plane is not None and m1 > 0 and not_finite(
             c_k=lem.c_k, env_E=env_E, env_S=env_S) is None:
         # the shifted function V_b, on the states the invariant level allows for all t (docs/math.md)
-        for b, level_b, E_b in _shifted(lem, m1, env_E, env_S):
-            if E_b < ult_E:
-                ult_E, shift, shift_level = E_b, b, level_b
+        best = _shifted(lem, m1, env_E, env_S)
+        if best is not None and best[2] < ult_E:
+            shift, shift_level, ult_E = best
     results = {"the ultimate bound on ||y||": ult_y, "the ultimate bound on ||E||": ult_E,
                "(16b)'s ultimate bound on ||E||": ult_E_16b,
                "the envelope on ||y||": env_y, "the envelope on ||E||": env_E, "the envelope on ||S||": env_S,
