@@ -15,6 +15,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..cluster import Chunks
 from ..errors import InternalError
 from ..progress import Event, Progress
 from ..workers import Forked
@@ -41,6 +42,8 @@ class BBSettings:
     max_seconds : a safety cap on wall-clock time per constant, above what the default budget takes on arms of
         up to 4 links; when it fires the constant's method says so (its bound then depends on the machine).
     batch : boxes split per step; workers : processes evaluating each batch (results do not depend on it).
+    scheduler : the address of a Dask scheduler whose workers evaluate each batch in place of the forked
+        workers (`certify.cluster`; the CLI's ``--scheduler``); the same results, on more machines.
     floor : the sampled-floor tripwire (an InternalError when a bound comes out below its sampled value);
         tests switch it off to check that the enclosures are sound without it.
     """
@@ -51,6 +54,7 @@ class BBSettings:
     batch: int = 256
     workers: int = 2
     floor: bool = True
+    scheduler: str | None = None
 
     # Arms of 4+ links: a c_u box costs several times a 3-link one, so the default budget is a quarter:
     # planar4-coulomb's m1 meets its tolerance after 13,783 boxes (half the joint box: the arm is its own
@@ -113,7 +117,9 @@ class Job:
                                     f"boxes of {self.name}: gap {gap:.3g} % after {seconds:.0f} s "
                                     f"(target {st.tol * 100:.3g} %)", boxes, st.max_boxes))
         sign, evaluate = self.sign, self.evaluate
-        with ForkedEvaluate(lambda *a: sign * evaluate(*a), st.workers) as f:
+        signed = _Signed(evaluate, sign)
+        pool = Chunks(signed, st.scheduler, ForkedEvaluate.MIN_ROWS) if st.scheduler else None
+        with pool or ForkedEvaluate(signed, st.workers) as f:
             res = maximize_bound(
                 f, self.lo, self.hi, self.tags, self.sign * s0, vertices=getattr(evaluate, "vertices", None),
                 blocks=getattr(evaluate, "blocks", 1),
@@ -122,6 +128,17 @@ class Job:
                 split_weights=getattr(evaluate, "split_weights", None),
             )
         return res if cap >= res.bound else replace(res, bound=cap)
+
+
+class _Signed:
+    """``sign * evaluate(...)``: a callable that pickles (a cluster's tasks carry it) where a lambda would
+    not."""
+
+    def __init__(self, evaluate: Callable, sign: float):
+        self.evaluate, self.sign = evaluate, sign
+
+    def __call__(self, *args):
+        return self.sign * self.evaluate(*args)
 
 
 class ForkedEvaluate:
