@@ -76,3 +76,16 @@ def test_a_scheduler_that_cannot_be_reached_is_a_usage_error(monkeypatch):
     monkeypatch.setattr(cluster, "CONNECT_TIMEOUT_S", 1)
     with pytest.raises(UsageError, match=r"--scheduler tcp://127\.0\.0\.1:9: cannot reach"):
         cluster.connect("tcp://127.0.0.1:9")
+
+
+def _point(address: str, k: float) -> float:
+    """A task that sends chunks to its own cluster, as a sweep's point does with its branch and bound."""
+    return float(cluster.Chunks(lambda a: a * k, address)(np.arange(1000.0)).sum())
+
+
+def test_tasks_that_send_chunks_to_their_own_cluster_do_not_deadlock(local_cluster):
+    # two one-thread workers, both busy with a point that waits for chunks: without worker_client handing the
+    # threads back, no chunk could run and this would hang (the timeout makes that a failure)
+    client = cluster.connect(local_cluster.scheduler_address)
+    futures = [client.submit(_point, local_cluster.scheduler_address, k, pure=False) for k in (1.0, 2.0)]
+    assert [f.result(timeout=60) for f in futures] == [499500.0, 999000.0]
