@@ -46,10 +46,11 @@ from ..model.trajectory import DesiredTrajectory
 from ..progress import Event, Progress
 from ..spec.types import Spec
 from ..workers import Forked
+from .batched import integrate_batch
 from .plant import TruePlant
 
 __all__ = ["SLACK", "Campaign", "ClosedLoop", "RunResult", "RunSpec", "RunStatus", "run_campaign", "simulate",
-           "work_cap"]
+           "simulate_batch", "work_cap"]
 
 SLACK = 1e-3  # relative: integration error (rtol 1e-6) is far below it; a real violation is not
 # absolute, per unit of the state's size: BDF holds each step's error below atol + rtol |x| (1e-9 + 1e-6 |x|),
@@ -65,6 +66,7 @@ ABS_SLACK = 1e-5
 # has gone stiff (y(0) = 1e6: BDF's steps shrink without end) stops there after ~0.3 ms per evaluation.
 WORK_BASE = 20_000
 WORK_PER_SECOND = 10_000
+STACK = 128  # at most this many states (2n a run) integrated together (measured: see simulate_batch)
 SEARCH_ROUNDS = 4  # adversarial search rounds (each waits for the previous one: its parents)
 
 
@@ -160,6 +162,8 @@ class RunResult:
     message: str = ""  # the integrator's, when it failed
     V_shift: np.ndarray | None = None  # (T,) the shifted function V_b, when the bounds have one
     level_shift: float | None = None  # max(V_b(0), shift_level)
+    batch: int = 1  # the runs integrated together with it, itself included (1: alone, by `simulate`)
+    fell_back: bool = False  # its batch did not finish within its work, so it was integrated alone
 
     @property
     def ok(self) -> bool:
@@ -243,67 +247,125 @@ class Campaign:
         return max(inside) if inside else None
 
 
-# ---- one run -----------------------------------------------------------------------------------------------
+# ---- the closed loop, of one run or of many ---------------------------------------------------------------
+
+
+EPS_SIGN = 1e-2  # smoothing of sign(S): adversarial where |S| > 0.02, and not needlessly stiff
+
+
+class _Loops:
+    """Plant (1) under controller (14) for N runs at once: controller = the tool's model at the known
+    parameters, plant = each run's own Pinocchio model at its true parameters (`TruePlant`).
+
+    States are stacked (..., N, 2n): states of each of the N runs, under any leading shape."""
+
+    def __init__(self, loop: ClosedLoop, runs: list[RunSpec]):
+        arm, traj, a, n = loop.arm, loop.trajectory, loop.bounds.alpha, loop.arm.n
+        self.loop, self.n = loop, n
+        self.plants = [TruePlant(arm, r.theta) for r in runs]
+        self.offset = np.zeros((len(runs), n))  # (N, n)
+        if loop.gravity_measured and traj.goal is not None:  # the static torque at the goal is measured
+            goal = traj.goal
+            self.offset = np.array([p.gravity(goal) - arm.G(goal, arm.theta_k) for p in self.plants])
+        self.adversarial = np.array([r.adversarial for r in runs], float)[:, None]  # (N, 1)
+        E0, S0 = np.array([r.y0[:n] for r in runs]), np.array([r.y0[n:] for r in runs])
+        self.x0 = np.concatenate([traj.q(0.0)[0] - E0, traj.qd(0.0)[0] - (S0 - a * E0)], axis=1)  # (N, 2n)
+        self._at: tuple[float, tuple] | None = None  # the desired trajectory at the last time asked
+
+    def tracking(self, t, q: np.ndarray, qd: np.ndarray, offset: np.ndarray):
+        """Controller (14)'s torque, E and S: at one time t and states q, qd (..., n), or at times t (T,) and
+        states (T, n); ``offset`` broadcasts against q."""
+        traj, b, n = self.loop.trajectory, self.loop.bounds, self.n
+        if np.ndim(t):
+            q_d, v_d, a_d = traj.q(t), traj.qd(t), traj.qdd(t)
+        else:  # one time: a step's Newton iterations and its Jacobian all ask at one t
+            if self._at is None or self._at[0] != t:
+                self._at = (t, (traj.q(t)[0], traj.qd(t)[0], traj.qdd(t)[0]))
+            q_d, v_d, a_d = self._at[1]
+        flat = (q.reshape(-1, n), qd.reshape(-1, n), np.broadcast_to(offset, q.shape).reshape(-1, n))
+        T = control_torque(self.loop.arm, b.alpha, b.Kp, b.Kv, flat[0], flat[1], q_d, v_d, a_d, flat[2])
+        E = q_d - q
+        return T.reshape(q.shape), E, (v_d - qd) + b.alpha * E
+
+    def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        """d/dt [q; qd] (..., N, 2n) at time t."""
+        n, N, loop = self.n, len(self.plants), self.loop
+        q, qd = x[..., :n], x[..., n:]
+        T, _, S = self.tracking(t, q, qd, self.offset)
+        # S' F as large as the bounds allow (smoothed sign), in the runs that are adversarial
+        extra = loop.coulomb * np.tanh(S / EPS_SIGN)
+        extra = extra + loop.disturbance * S / np.sqrt((S * S).sum(-1, keepdims=True) + EPS_SIGN**2)
+        Q, V, U, F = (z.reshape(-1, N, n) for z in (q, qd, T, extra * self.adversarial))
+        acc = np.empty_like(Q)
+        for i, p in enumerate(self.plants):  # Pinocchio's ABA, state by state, each run at its own theta
+            for k in range(len(Q)):
+                acc[k, i] = p.qdd(Q[k, i], V[k, i], U[k, i], F[k, i])
+        return np.concatenate([qd, acc.reshape(q.shape)], axis=-1)
+
+    def result(self, i: int, run: RunSpec, t: np.ndarray, X: np.ndarray, status: RunStatus, used: int,
+               cap: int, t_end: float, message: str = "", **how) -> RunResult:
+        """Run i's samples t (T,), X (T, 2n), checked: its E, S, torque, V* (15) and V_b, and what they
+        break of the bounds (``how``: the RunResult fields that say how it was integrated)."""
+        loop, n, plant = self.loop, self.n, self.plants[i]
+        bounds, Q = loop.bounds, X[:, :n]
+        T, E, S = self.tracking(t, Q, X[:, n:], self.offset[i])  # every sample in one batch
+        M = np.stack([np.array(pin.crba(plant.model, plant.data, q)) for q in Q])  # the true inertia
+        M = np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2)
+
+        def energy(Z, K):  # Z'M Z / 2 + E'K E / 2 at every sample
+            return 0.5 * np.einsum("ti,tij,tj->t", Z, M, Z) + 0.5 * np.einsum("ti,ij,tj->t", E, K, E)
+
+        V = energy(S, bounds.Kp)  # (15)
+        c_star = bounds.ultimate_level
+        level = max(V[0], bounds.lambda_U * bounds.r1**2 if c_star is None else c_star)
+        Vb = level_b = None
+        if bounds.shift is not None and bounds.shift_level is not None:  # V_b = Z'M Z / 2 + E'K E / 2
+            d = bounds.alpha - bounds.shift
+            Vb = energy(S - d * E, bounds.Kp + d * bounds.Kv)
+            level_b = max(float(Vb[0]), bounds.shift_level)
+        res = RunResult(run, t, E, S, V, T, Q, math.sqrt(level / bounds.lambda_L), level, (), status, used,
+                        cap, t_end, message, Vb, level_b, **how)
+        return replace(res, violations=tuple(_violations(res, bounds, loop.duration)))
+
+
+# ---- one run, and many -------------------------------------------------------------------------------------
 
 
 def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | None = None) -> RunResult:
-    """Integrate plant (1) under controller (14) from y(0); controller = tool's model, plant = Pinocchio.
+    """Integrate plant (1) under controller (14) from y(0) alone; controller = tool's model, plant =
+    Pinocchio.
 
     At most ``cap`` right-hand-side evaluations (default `work_cap(duration)`): a run that needs more stops
     there with status `RunStatus.WORK_CAP`, checked over what it simulated.
     """
-    arm, traj, bounds, duration = loop.arm, loop.trajectory, loop.bounds, loop.duration
-    coulomb, disturbance = loop.coulomb, loop.disturbance
-    n = arm.n
-    plant = TruePlant(arm, run.theta)
-    a, Kp, Kv = bounds.alpha, bounds.Kp, bounds.Kv
-    offset = 0.0
-    # the static torque at the goal is measured: G(goal) - G_k(goal)
-    if loop.gravity_measured and traj.goal is not None:
-        offset = plant.gravity(traj.goal) - arm.G(traj.goal, arm.theta_k)
-    eps = 1e-2  # smoothing of sign(S): adversarial where |S| > 0.02, and not needlessly stiff
-
-    def tracking(t, q, qd):
-        """Controller (14)'s torque, E and S at one time and state (q (n,)) or at many (t (T,), q (T, n))."""
-        q_d, v_d, a_d = traj.q(t), traj.qd(t), traj.qdd(t)
-        if q.ndim == 1:
-            q_d, v_d, a_d = q_d[0], v_d[0], a_d[0]
-        E = q_d - q
-        return control_torque(arm, a, Kp, Kv, q, qd, q_d, v_d, a_d, offset), E, (v_d - qd) + a * E
-
-    def forces(t, x):
-        q, qd = x[:n], x[n:]
-        T, E, S = tracking(t, q, qd)
-        extra = np.zeros(n)
-        if run.adversarial:  # S' F as large as the bounds allow (smoothed sign)
-            extra = coulomb * np.tanh(S / eps) + disturbance * S / np.sqrt(S @ S + eps * eps)
-        return q, qd, T, extra, E, S
+    one = _Loops(loop, [run])
+    cap = work_cap(loop.duration) if cap is None else cap
 
     def rhs(t, x):
-        q, qd, T, extra, _, _ = forces(t, x)
-        return np.concatenate([qd, plant.qdd(q, qd, T, extra)])
+        return one.rhs(t, x[None, :])[0]
 
-    E0, S0 = run.y0[:n], run.y0[n:]
-    q0 = traj.q(0.0)[0] - E0
-    qd0 = traj.qd(0.0)[0] - (S0 - a * E0)
-    cap = work_cap(duration) if cap is None else cap
-    t, X, status, used, t_end, message = _integrate(rhs, np.concatenate([q0, qd0]), duration, samples, cap)
-    Q = X[:, :n]
-    torque, E, S = tracking(t, Q, X[:, n:])  # every sample in one batch: the right-hand side's rows
-    M = np.stack([np.array(pin.crba(plant.model, plant.data, q)) for q in Q])  # the true inertia
-    M = np.triu(M) + np.swapaxes(np.triu(M, 1), -1, -2)
-    V = np.array([0.5 * s @ m @ s + 0.5 * e @ Kp @ e for s, m, e in zip(S, M, E, strict=True)])  # (15)
-    c_star = bounds.ultimate_level if bounds.ultimate_level is not None else bounds.lambda_U * bounds.r1**2
-    level = max(V[0], c_star)
-    Vb = level_b = None
-    if bounds.shift is not None and bounds.shift_level is not None:  # V_b = Z'M Z / 2 + E'K E / 2
-        d = a - bounds.shift
-        Z, K = S - d * E, Kp + d * Kv
-        Vb = np.array([0.5 * z @ m @ z + 0.5 * e @ K @ e for z, m, e in zip(Z, M, E, strict=True)])
-        level_b = max(float(Vb[0]), bounds.shift_level)
-    res = RunResult(run, t, E, S, V, torque, X[:, :n], math.sqrt(level / bounds.lambda_L), level, (), status,
-                    used, cap, t_end, message, Vb, level_b)
-    return replace(res, violations=tuple(_violations(res, bounds, duration)))
+    t, X, status, used, t_end, message = _integrate(rhs, one.x0[0], loop.duration, samples, cap)
+    return one.result(0, run, t, X, status, used, cap, t_end, message)
+
+
+def simulate_batch(loop: ClosedLoop, runs: list[RunSpec], *, samples: int = 1500) -> list[RunResult]:
+    """The runs integrated together (`certify.simulation.batched`: one BDF over their stacked states, each
+    run within its own tolerance), then checked one by one, as `simulate` would each.
+
+    A batch that would pass `work_cap(duration)` evaluations per run, or whose integration fails, falls back
+    to `simulate` for each of its runs (``fell_back``), with each one's own cap: then a stiff run is capped
+    alone, as it would be unbatched, and the others finish.
+    """
+    if len(runs) == 1:
+        return [simulate(loop, runs[0], samples=samples)]
+    many = _Loops(loop, runs)
+    cap = work_cap(loop.duration)
+    b = integrate_batch(many.rhs, many.x0, loop.duration, samples, cap)
+    if not b.finished:
+        return [replace(simulate(loop, r, samples=samples), fell_back=True) for r in runs]
+    return [many.result(i, r, b.t, b.X[i], RunStatus.FINISHED, b.evaluations, cap, loop.duration,
+                        batch=len(runs))
+            for i, r in enumerate(runs)]
 
 
 class _WorkCap(Exception):
@@ -466,20 +528,26 @@ def _plan(spec: Spec, arm: Manipulator, rng: np.random.Generator) -> list[RunSpe
     return runs
 
 
-def _map(
-    loop: ClosedLoop, runs: list[RunSpec], workers: int, say: Progress, what: str = "runs"
-) -> list[RunResult]:
-    """Every run simulated, in order, over ``workers`` worker processes (certify.workers), with progress
-    every 8 runs."""
+def _batches(count: int, n: int) -> list[tuple[int, int]]:
+    """``[lo, hi)`` ranges of consecutive runs integrated together: at most STACK states (2n each) a batch,
+    and at least two batches of two or more runs (so that two workers share a small search round). They
+    depend on the number of runs and of joints alone, never on the workers, so neither do the results."""
+    size = max(STACK // (2 * n), 2)
+    parts = max(-(-count // size), 2 if count >= 4 else 1)
+    edges = [round(k * count / parts) for k in range(parts + 1)]
+    return list(itertools.pairwise(edges))
+
+
+def _map(forked: Forked, runs: list[RunSpec], n: int, say: Progress, what: str) -> list[RunResult]:
+    """Every run simulated, in order, in batches (`simulate_batch`, through ``forked``: over its worker
+    processes when there are two or more of each), with progress after each batch."""
     out: list[RunResult] = []
-    with Forked(lambda i: simulate(loop, runs[i]), workers) as forked:
-        forking = workers > 1 and len(runs) > 1
-        results = forked.imap((i,) for i in range(len(runs))) if forking else (
-            simulate(loop, r) for r in runs)
-        for k, r in enumerate(results):
-            out.append(r)
-            if (k + 1) % 8 == 0 or k + 1 == len(runs):
-                say(Event("simulation", what, k + 1, len(runs)))
+    batches = [tuple(runs[lo:hi]) for lo, hi in _batches(len(runs), n)]
+    results = forked.imap(batches) if forked.workers > 1 and len(batches) > 1 else (
+        forked.fn(*b) for b in batches)
+    for batch in results:
+        out += batch
+        say(Event("simulation", what, len(out), len(runs)))
     return out
 
 
@@ -499,7 +567,14 @@ def run_campaign(
     t0 = time.perf_counter()
     rng = np.random.default_rng(spec.simulation.seed)
     loop = ClosedLoop.of(spec, arm, traj, bounds)
-    results = _map(loop, _plan(spec, arm, rng), workers, say, "planned runs")
+    with Forked(lambda *runs: simulate_batch(loop, list(runs)), workers) as forked:  # one pool for all
+        return _search(spec, arm, loop, forked, rng, search, say, t0)
+
+
+def _search(spec: Spec, arm: Manipulator, loop: ClosedLoop, forked: Forked, rng: np.random.Generator,
+            search: int, say: Progress, t0: float) -> Campaign:
+    """The planned runs, then the adversarial search from the worst ones (`run_campaign`)."""
+    results = _map(forked, _plan(spec, arm, rng), arm.n, say, "planned runs")
     box = arm.box
     unc = box.uncertain
     span = box.hi[unc] - box.lo[unc]
@@ -534,10 +609,10 @@ def run_campaign(
                 trials.append(mutate(r, sigma[k], f"search {len(results) + len(trials) + 1} "
                                      f"({k}, from {r.spec.label.split(' (')[0]})"))
                 owner.append(k)
-        new = _map(loop, trials, workers, say, f"adversarial runs (round {rnd + 1} of {rounds})")
+        new = _map(forked, trials, arm.n, say, f"adversarial runs (round {rnd + 1} of {rounds})")
         for k, f in objectives.items():
             mine = [f(x) for x, o in zip(new, owner, strict=True) if o == k]
             better = bool(mine) and max(mine) > f(parents[k])
             sigma[k] = min(sigma[k] * 1.5, 0.5) if better else sigma[k] * 0.5
         results += new
-    return Campaign(tuple(results), time.perf_counter() - t0, bounds)
+    return Campaign(tuple(results), time.perf_counter() - t0, loop.bounds)
