@@ -16,13 +16,15 @@ step has
 
 the sum over runs of each run's own squared RMS error is at most 1, so every run's is: each run's local
 error estimate is within the tolerance its own integration would hold it to (tighter, unless all the error
-sits in one run). Newton's convergence test is an RMS of the same form, so each run's Newton correction is
-also within its own test. The runs share the step size (the most demanding run sets it); the price is a few
-more steps than a lone run takes, never less accuracy.
+sits in one run). Newton's convergence test is on the same norm: with a lone run's Newton tolerance (set
+below), the sum of the runs' squared corrections is bounded by it, so each run's is. The runs share the
+step size (the most demanding run sets it); the price is a few more steps than a lone run takes, never
+less accuracy. (A per-run maximum of the error norms would be exact, but scipy's norm is not a parameter.)
 
 Why the Jacobian stays cheap: its sparsity is block-diagonal (runs do not interact), so scipy groups its N m
 columns into m groups (column j of every run at once), and the right-hand side, vectorized, evaluates all m
 groups in one call of m N states, where one run alone (``solve_ivp``'s default) makes m calls of one state.
+A stack of at most DENSE states is faster with scipy's dense Jacobian (N m columns, still one call) and LU.
 
 Work is counted per run: a call at k stacked states (k = 1 for a step, m for a Jacobian) is k evaluations of
 every run's right-hand side. A batch that would go past ``cap`` evaluations per run (N cap in all), whose

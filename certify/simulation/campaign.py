@@ -11,9 +11,19 @@ y(0) = 0 (what the ultimate bound covers), a
 (1 + lambda) evolution strategy perturbs the parameters and initial error of the worst run so far, growing
 its step on success and halving it on failure, over SEARCH_ROUNDS rounds.
 
+Runs are integrated in batches (`simulate_batch`, `certify.simulation.batched`): one BDF over the stacked
+states of up to STACK / 2n runs, with a block-diagonal Jacobian and the tolerances divided by sqrt(N), so
+that each run is held to at least its own rtol 1e-6, atol 1e-9 (batched.py says why); the controller's
+known part is evaluated for all of them at once, the plant stays each run's own Pinocchio model, and every
+check is made per run on its own samples, exactly as for a run integrated alone (`simulate`, which
+``certify replay`` uses). Batches depend on the number of runs and joints only, never on the workers.
+
 Every run's work is bounded: scipy's ``solve_ivp`` has no step limit, so `simulate` steps scipy's BDF
 itself and stops a run once it has used `work_cap(duration)` right-hand-side evaluations (work, never
-seconds, so the outcome does not depend on machine load). A run stopped there, or by an integrator
+seconds, so the outcome does not depend on machine load). A batch is held to the same cap per run (a call
+at k stacked states counts k evaluations of every run); one that passes it, fails, or stops being finite
+is integrated again run by run by `simulate`, each run with its own cap, so a stiff run is stopped exactly as
+it would be alone and does not hold the others back. A run stopped by the cap, or by an integrator
 failure, has not violated anything: it leaves the campaign unconfirmed (`Campaign.confirmed` false,
 `Campaign.unfinished`), while what it did simulate is still checked.
 
@@ -66,7 +76,11 @@ ABS_SLACK = 1e-5
 # has gone stiff (y(0) = 1e6: BDF's steps shrink without end) stops there after ~0.3 ms per evaluation.
 WORK_BASE = 20_000
 WORK_PER_SECOND = 10_000
-STACK = 128  # at most this many states (2n a run) integrated together (measured: see simulate_batch)
+# At most this many states (2n a run) integrated together. Measured (10 s runs, time of a batch of N / time
+# of one plain solve_ivp run): planar2-payload N = 2: 1.27, 4: 1.47, 8: 1.86, 16: 2.57, 32: 3.76 (0.12 a
+# run); panda-payload (2n = 14) N = 4: 1.10, 8: 1.45, 16: 3.24 (the Jacobian's 14 N states a call and the
+# shared step start to cost more than they save): about 128 states, 32 planar 2-link runs or 9 Panda runs
+STACK = 128
 SEARCH_ROUNDS = 4  # adversarial search rounds (each waits for the previous one: its parents)
 
 
