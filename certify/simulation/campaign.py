@@ -6,10 +6,11 @@ then random interior points; initial errors alternate between y(0) = 0 and point
 ``||y(0)|| = initial_error``; Coulomb friction and the disturbance push along S (they enter V*dot as
 ``S' F``), smoothed by tanh so the integrator (BDF: error-controlled and implicit, since the loop is stiff
 when Kv / m1 is large) sees a smooth field.
-Then a seeded adversarial search: for each of ``max_t ||y(t)|| / envelope`` and ``max_t ||E(t)||`` from
-y(0) = 0 (what the ultimate bound covers), a
-(1 + lambda) evolution strategy perturbs the parameters and initial error of the worst run so far, growing
-its step on success and halving it on failure, over SEARCH_ROUNDS rounds.
+Then a seeded adversarial search of SEARCH_TRIALS runs: for each of ``max_t ||y(t)|| / envelope``,
+``max_t ||E(t)||`` from y(0) = 0 (what the ultimate bound covers) and, with torque limits,
+``max_t |T_i(t)|`` over its certified bound, a (1 + lambda) evolution strategy perturbs the parameters and
+initial error of the worst run so far, growing its step on success and halving it on failure, over
+SEARCH_ROUNDS rounds.
 
 Runs are integrated in batches (`simulate_batch`, `certify.simulation.batched`): one BDF over the stacked
 states of up to STACK / 2n runs, with a block-diagonal Jacobian and the tolerances divided by sqrt(N), so
@@ -82,6 +83,12 @@ WORK_PER_SECOND = 10_000
 # shared step start to cost more than they save): about 128 states, 32 planar 2-link runs or 9 Panda runs
 STACK = 128
 SEARCH_ROUNDS = 4  # adversarial search rounds (each waits for the previous one: its parents)
+# Adversarial runs in all (split evenly over the rounds and the objectives). A round is integrated as a
+# few batches, whose cost grows far slower than their runs (a batch of 16 two-link runs costs about 2.6
+# plain runs, one of 2 about 1.3, measured: the SEARCH_ROUNDS waits in a row are the search's real price),
+# so 128 trials, (1 + 16) evolution strategies on two objectives, take about twice the time 16 did and
+# search eight times as widely
+SEARCH_TRIALS = 128
 
 
 @dataclass(frozen=True)
@@ -572,11 +579,12 @@ def run_campaign(
     bounds: Bounds,
     *,
     workers: int = 2,
-    search: int = 16,
+    search: int = SEARCH_TRIALS,
     progress: Progress | None = None,
 ) -> Campaign:
     """The whole campaign: planned runs, then ``search`` runs of a seeded adversarial search from the worst
-    ones (SEARCH_ROUNDS rounds of an evolution strategy on the envelope ratio and on the tracking error)."""
+    ones (SEARCH_ROUNDS rounds of an evolution strategy on the envelope ratio, on the tracking error from
+    rest and, with torque limits, on the torque against its certified bound)."""
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     rng = np.random.default_rng(spec.simulation.seed)
@@ -612,6 +620,9 @@ def _search(spec: Spec, arm: Manipulator, loop: ClosedLoop, forked: Forked, rng:
         # max ||E(t)|| of a run from y(0) = 0, against the ultimate bound
         "error from rest": lambda r: float(r.E_norm.max()) if r.from_rest else -np.inf,
     }
+    if loop.bounds.torque is not None:  # max_t |T_i(t)| over its certified bound, the largest joint's
+        bound = np.array(loop.bounds.torque)
+        objectives["torque"] = lambda r: float((np.abs(r.torque).max(axis=0) / bound).max())
     rounds = SEARCH_ROUNDS if search else 0
     per = max(search // (len(objectives) * max(rounds, 1)), 1)
     sigma = dict.fromkeys(objectives, 0.25)

@@ -127,6 +127,25 @@ def test_runs_are_held_to_the_certified_torque_bounds():
     assert not any(v.startswith("|T2|") for v in bad.violations)
 
 
+def test_with_torque_limits_the_search_also_seeks_the_largest_torque():
+    """A third evolution strategy climbs max_t |T_i(t)| over its certified bound: its trials are labelled so,
+    and the largest torque ratio the campaign saw is at least the planned runs' (it starts from their
+    worst)."""
+    out = fast_outcome("slotine-li-torque")
+    b = _bounds(out, torque=out.design.torque.bound)
+    c = run_campaign(_small(out, runs=4, duration=2.0), out.arm, out.trajectory, b, search=12)
+    bound = np.array(out.design.torque.bound)
+    ratio = [float((np.abs(r.torque).max(axis=0) / bound).max()) for r in c.runs]
+    labels = [r.spec.label for r in c.runs]
+    torque = [x for x, lab in zip(ratio, labels, strict=True) if "(torque, from" in lab]
+    assert len(torque) == 4  # 12 trials: 4 rounds x 3 objectives x 1
+    assert max(ratio) >= max(ratio[:4]) and c.confirmed
+    # without torque limits there is no such strategy
+    c2 = run_campaign(_small(out, runs=4, duration=2.0), out.arm, out.trajectory, _bounds(out, torque=None),
+                      search=12)
+    assert not any("(torque, from" in r.spec.label for r in c2.runs)
+
+
 @pytest.mark.parametrize("name", ["slotine-li-torque", "pelican-payload"])
 def test_runs_stay_within_the_bound_on_S_from_W(name):
     """Theorem 1's envelope_S comes from W = S'M S / 2 where that is tighter than V*'s sqrt(2 level / m1)
