@@ -6,6 +6,8 @@
                                               with --out
     certify replay COUNTEREXAMPLE.json        re-run a simulation that broke a certificate
     certify report DIR/certificate.json       re-render report.md and report.html from a certificate
+    certify sweep SWEEP.yaml [--workers N]    certify a base spec at every point of a grid, on Dask
+                                              (docs/sweep.md); exit 1 there: some points failed to run
 
 Exit codes: 0 certified and every requirement met; 1 ran but not certified, only estimated, or a
 requirement not met; 2 invalid or unreadable spec or arguments; 3 internal or solver failure, or
@@ -137,6 +139,8 @@ _COMMANDS = """commands:
   certify replay COUNTEREXAMPLE.json     re-run a simulation that broke a certificate (certify replay --help)
   certify report DIR/certificate.json    re-render report.md and report.html from a certificate alone
                                          (certify report --help)
+  certify sweep SWEEP.yaml [options]     certify a base spec at every point of a grid or list of values,
+                                         each point a Dask task, cached (certify sweep --help)
 
 """
 
@@ -371,6 +375,138 @@ def _report(argv: list[str]) -> int:
     return EXIT_OK
 
 
+_SWEEP_EXITS = """exit codes:
+  0  every point ran, whatever its verdict (the table says which are certified)
+  1  some points failed to run (an invalid resulting spec, an error in the pipeline, a task lost with its
+     workers): the table lists each with its reason; the others ran
+  2  an invalid sweep file, base spec or argument, an unusable --out, or a --scheduler that does not answer
+     (nothing computed)
+  3  an internal failure or an interruption (the points finished are in the cache: run again to go on)
+"""
+_SWEEP_FILES = ("sweep.csv", "sweep.parquet", "sweep.html", "sweep.md")
+
+
+def _sweep_out(out: Path, given: bool) -> None:
+    """The sweep's output folder, checked before any work: a folder (or nothing yet) holding only what a sweep
+    writes (its files, its cache, the private files of an interrupted write), its parent creatable."""
+    option = "--out" if given else "the default output folder"
+
+    def refuse(why: str) -> UsageError:
+        return UsageError(f"{option} {str(out)!r}: {why}")
+
+    if str(out) == "":
+        raise refuse("an empty path; give the folder to write the sweep's table and page into")
+    if out.exists() or out.is_symlink():
+        if not out.is_dir():
+            raise refuse("exists and is not a folder")
+        foreign = sorted(p.name for p in out.iterdir()
+                         if p.name not in (*_SWEEP_FILES, "cache") and ".certify-" not in p.name)
+        if foreign:
+            shown = ", ".join(foreign[:3]) + (", ..." if len(foreign) > 3 else "")
+            raise refuse(f"holds files a sweep does not write ({shown}); give a new or empty folder, or the "
+                         "folder of an earlier run of this sweep")
+    else:
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise refuse(f"its parent folder cannot be created ({exc.strerror or exc})") from None
+    target = out if out.exists() else out.parent
+    if not os.access(target, os.W_OK | os.X_OK):
+        raise refuse("is not writable" if target == out else "its parent folder is not writable")
+
+
+def _sweep(argv: list[str]) -> int:
+    """``certify sweep SWEEP.yaml``: certify every point (docs/sweep.md), write the table and the page.
+    Exit 0 every point ran (whatever its verdict), 1 some failed to run, 2 an invalid sweep or argument."""
+    p = _Parser(prog="certify sweep",
+                description="Certify a base spec at every point of a grid or a list of values of its keys, "
+                            "each point a task on Dask, and write the table (sweep.csv, sweep.parquet) and a "
+                            "page with plots (sweep.html, sweep.md). SWEEP.yaml's format: docs/sweep.md.",
+                epilog=_SWEEP_EXITS, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("sweep", help="the sweep (YAML): a base spec and the values of its keys to certify")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: NAME/ beside the sweep file)")
+    p.add_argument("--cache", metavar="DIR", help="the points' cache (default: DIR/cache): a point whose "
+                                                   "resolved spec, options and certify version are there is "
+                                                   "not computed again")
+    p.add_argument("--workers", "-w", type=_jobs, default=2, metavar="N",
+                   help="worker processes of the local Dask cluster, one thread each (default 2)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="use the running Dask scheduler at ADDRESS (tcp://HOST:PORT) and its workers instead "
+                        "of a local cluster; they need this certify installed")
+    p.add_argument("--retries", type=_retries, default=2, metavar="N",
+                   help="times a point's task is run again when it errs (default 2); a task whose worker "
+                        "dies runs again on another worker in any case")
+    p.add_argument("--fast", action="store_true",
+                   help="every point --fast (sampled constants: estimates), whatever the sweep's options say")
+    p.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    args = p.parse_args(argv)
+    if args.out == "" or args.cache == "":
+        p.error("an empty path; give a folder")
+    say = (lambda _m: None) if args.quiet else _progress(sys.stderr)
+    import dataclasses
+
+    from .sweep import Cache, connect, load_sweep, plan, run_points
+
+    try:
+        sweep = load_sweep(args.sweep)
+    except SpecError as exc:
+        _err(f"certify: invalid sweep: {exc}")
+        return EXIT_SPEC
+    if args.fast:
+        sweep = dataclasses.replace(sweep, options=dataclasses.replace(sweep.options, fast=True))
+    out = Path(args.out) if args.out is not None else Path(sweep.file).parent / sweep.name
+    _sweep_out(out, args.out is not None)
+    cache = Cache(args.cache if args.cache is not None else out / "cache")
+    points = plan(sweep)
+    say(Event("sweep", f"{args.sweep}: {len(points.points)} points over {', '.join(sweep.keys)} of "
+                       f"{sweep.base}"))
+    todo = sum(cache.load(pt.hash) is None for pt in points.unique)
+    import contextlib
+
+    if todo and args.scheduler is None:
+        say(Event("sweep", f"starting a local Dask cluster of {args.workers} worker processes"))
+    elif todo:
+        say(Event("sweep", f"connecting to the Dask scheduler at {args.scheduler}"))
+    with connect(args.workers, args.scheduler) if todo else contextlib.nullcontext() as client:
+        run = run_points(points, client, cache, retries=args.retries, progress=say)
+    from .output import replace_files
+    from .sweep.page import page_data, render_html, render_markdown
+    from .sweep.table import csv_bytes, parquet_bytes, table
+
+    df = table(run, sweep.keys)
+    data = page_data(sweep, run, df)
+    files = {"sweep.csv": csv_bytes(df), "sweep.parquet": parquet_bytes(df),
+             "sweep.md": render_markdown(data).encode("utf-8"),
+             "sweep.html": render_html(data).encode("utf-8")}
+    try:
+        written = replace_files(out, files)
+    except OSError as exc:
+        raise UsageError(f"cannot write the sweep's files into {str(out)!r} ({exc.strerror or exc})") \
+            from None
+    c = data["counts"]
+    _print(f"sweep {sweep.name}: {c['points']} points: {c['certified']} certified, {c['estimated']} "
+           f"estimated, {c['lost']} not certified, {c['failed']} failed; {run.from_cache} from the cache, "
+           f"{run.computed} computed in {run.seconds:.1f} s")
+    for lost in data["lost_at"]:
+        _print(f"  certification lost at point {lost['point']}: "
+               + ", ".join(f"{k} = {v}" for k, v in lost["values"]))
+    for r in run.results:
+        if r.status != "ok":
+            _print(f"  point {r.point.index} failed: {r.reason}")
+    say(Event("", "wrote " + ", ".join(str(w) for w in written)))
+    return EXIT_NOT_CERTIFIED if run.failed else EXIT_OK
+
+
+def _retries(text: str) -> int:
+    try:
+        n = int(text, 10)
+    except ValueError:
+        n = -1
+    if not 0 <= n <= 100:
+        raise argparse.ArgumentTypeError(f"expected a number of retries from 0 to 100, got {text!r}")
+    return n
+
+
 def _check_gains(spec, command: str) -> None:
     """`certify check` verifies the spec's own gains (SPEC.md section 3): it never synthesizes."""
     if not spec.controller.gains_given:
@@ -388,6 +524,8 @@ def _run(argv: list[str]) -> int:
         return _replay(argv[1:])
     if argv and argv[0] == "report":
         return _report(argv[1:])
+    if argv and argv[0] == "sweep":
+        return _sweep(argv[1:])
     check = bool(argv) and argv[0] == "check"
     args = _parser(check).parse_args(argv[1:] if check else argv)
     say = (lambda _m: None) if args.quiet else _progress(sys.stderr)

@@ -5,6 +5,9 @@ The theorems come before synthesis. Given gains, they are the proof (Lemma (16),
 torque bound); synthesis searches for the gains the theorems rate best (it ranks designs by Theorem 1, and
 its torque fixed point needs Theorem 1's envelope), so it calls them, never the other way round. The
 pipeline still runs bounds -> synthesis -> theorems: the order of the work is not the order of the imports.
+
+``sweep`` (certify sweep) sits with the orchestrators above every stage: it runs the pipeline at each point
+and draws its page with the reports' style, so it imports from them all, and no stage imports it.
 """
 
 from __future__ import annotations
@@ -17,7 +20,8 @@ ORDER = [
     "errors", "files", "progress", "workers", "spec", "model", "bounds", "theorems", "synthesis",
     "simulation", "report",
 ]
-TOP = {"pipeline", "certificate", "cli", "api", "regenerate", "output", "replay", "__init__", "__main__"}
+TOP = {"pipeline", "certificate", "cli", "api", "regenerate", "output", "replay", "sweep", "__init__",
+       "__main__"}
 
 
 def _stage(module: str) -> str:

@@ -59,7 +59,7 @@ from certify.spec.types import (
     Written,
 )
 
-__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_NODES", "load_spec", "parse_spec"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "MAX_LINKS", "MAX_NODES", "NAME", "load_spec", "parse_spec", "read_yaml"]
 
 MAX_BYTES = 1 << 20  # a spec file may have at most 1 MiB
 MAX_NODES = 100_000  # YAML nodes after expanding every alias (refuses "billion laughs")
@@ -1318,7 +1318,7 @@ def _simulation(node: Any, path: str) -> SimulationSpec:
     return sim
 
 
-_NAME = re.compile(r"[A-Za-z0-9_-]+")
+_NAME = NAME = re.compile(r"[A-Za-z0-9_-]+")  # NAME: a sweep's name too
 _TOP = ("name", "description", "robot", "trajectory", "controller", "initial_error", "requirements")
 _TOP += ("simulation",)
 
@@ -1393,6 +1393,13 @@ def parse_spec(text: str, file: str = "<string>", directory: str | os.PathLike[s
         raise SpecError(file, exc.path, exc.message, _shown(exc.value), exc.hint) from None
     finally:
         _DIRECTORY.reset(token)
+
+
+def read_yaml(text: str, file: str = "<string>") -> Any:
+    """One YAML document read as a spec is (stage 1 only): plain data, every number with a fraction or an
+    exponent a `decimal.Decimal` of exactly what was written, the same size, alias and duplicate-key limits;
+    for files that sit beside specs (a sweep, certify/sweep/spec.py). Raises `SpecError` at path ""."""
+    return _read_yaml(text, file)
 
 
 def load_spec(path: str | os.PathLike[str]) -> Spec:
