@@ -1,6 +1,6 @@
-"""certify sweep (docs/sweep.md): the sweep file's validation, the points' hashes, runs on a local Dask cluster
-and on a scheduler started here, the cache, a failing point among good ones, a worker killed mid-sweep, the
-page's escaping, and the shipped example against its sweep file.
+"""certify sweep (docs/sweep.md): the sweep file's validation, the points' hashes, runs on a local Dask
+cluster and on a scheduler started here, the cache, a failing point among good ones, a worker killed
+mid-sweep, the page's escaping, and the shipped example against its sweep file.
 
 The points are the one-link arm of tests/_small.py under --fast (a few seconds each); every cluster is closed
 and every process started here is stopped at the end, and every wait has a timeout.
@@ -51,23 +51,29 @@ def _rows(path: Path) -> list[dict]:
 
 # -- the sweep file ------------------------------------------------------------------------------------------
 
+REL = "grid:\n  robot.links[0].mass.rel: [0.1]\n"
+P = "points:\n  - robot.links[0].mass.rel: 0.1\n"
+
+
 @pytest.mark.parametrize("body, where, what", [
     ("grdi:\n  robot.links[0].mass.rel: [0.1]\n", "sweep.yaml: grdi", "did you mean 'grid'"),
     ("grid:\n  robot.links[x].mass: [1.0]\n", "grid.robot.links[x].mass", "expected a key path"),
-    ("grid:\n  robot.links[3].mass.rel: [0.1]\n", "grid.robot.links[3].mass.rel", "robot.links has 1 entries"),
+    ("grid:\n  robot.links[3].mass.rel: [0.1]\n", "grid.robot.links[3].mass.rel",
+     "robot.links has 1 entries"),
     ("grid:\n  robot.link[0].mass: [1.0]\n", "grid.robot.link[0].mass", "did you mean 'links'"),
-    ("grid:\n  robot.links[0].mass.rel: [0.1, '0.2']\n", "grid.robot.links[0].mass.rel[1]", "expected a number"),
-    ("grid:\n  robot.links[0].mass.rel: [0.1, .nan]\n", "grid.robot.links[0].mass.rel[1]", "expected a number"),
+    ("grid:\n  robot.links[0].mass.rel: [0.1, '0.2']\n", "grid.robot.links[0].mass.rel[1]",
+     "expected a number"),
+    ("grid:\n  robot.links[0].mass.rel: [0.1, .nan]\n", "grid.robot.links[0].mass.rel[1]",
+     "expected a number"),
     ("grid:\n  robot.links[0].mass.rel: []\n", "grid.robot.links[0].mass.rel", "non-empty list"),
     ("grid:\n  controller.limits.kp_mx: [10]\n", "grid.controller.limits.kp_mx", "unknown key 'kp_mx'"),
-    ("points:\n  - robot.links[0].mass.rel: 0.1\n  - robot.links[0].mas: 1.0\n", "points[1].robot.links[0].mas",
+    (P + "  - robot.links[0].mas: 1.0\n", "points[1].robot.links[0].mas",
      "unknown key 'mas'; did you mean 'mass'?"),
-    ("points:\n  - robot.links[0].mass.rel: 0.1\n  - robot.lnks[0].mass: 1.0\n", "points[1].robot.lnks[0].mass",
+    (P + "  - robot.lnks[0].mass: 1.0\n", "points[1].robot.lnks[0].mass",
      "no such key in the base spec: the base spec has no key 'lnks' in robot; did you mean 'links'?"),
-    ("grid:\n  robot.links[0].mass.rel: [0.1]\npoints:\n  - robot.links[0].mass.rel: 0.1\n", "sweep.yaml:",
-     "either 'grid'"),
-    ("grid:\n  robot.links[0].mass.rel: [0.1]\noptions: {tol: 2}\n", "options.tol", "0 < tol < 1"),
-    ("grid:\n  robot.links[0].mass.rel: [0.1]\noptions: {fats: true}\n", "options.fats", "did you mean 'fast'"),
+    (REL + P, "sweep.yaml:", "either 'grid'"),
+    (REL + "options: {tol: 2}\n", "options.tol", "0 < tol < 1"),
+    (REL + "options: {fats: true}\n", "options.fats", "did you mean 'fast'"),
     ("grid:\n  name: [1]\n", "grid.name", "the name is the sweep's"),
 ])
 def test_an_invalid_sweep_file_is_refused_with_its_key_path(tmp_path, capsys, body, where, what):
@@ -145,12 +151,13 @@ def test_compute_point_reports_any_exception(monkeypatch):
     assert c.status == "failed" and c.reason.startswith("invalid spec: point 2: robot.gravity")
 
 
-# -- running: a local cluster, the cache, a failing point ------------------------------------------------------
+# -- running: a local cluster, the cache, a failing point ----------------------------------------------------
 
 def test_a_sweep_on_a_local_cluster_reports_the_failing_point_and_caches_the_others(tmp_path):
     """Two good points and one whose spec is invalid (rel 5: a negative mass): the good ones run, the bad one
     is a row with its reason and exit 1; a second run takes the good ones from the cache (not recomputed)."""
-    path = _sweep_file(tmp_path, "grid:\n  robot.links[0].mass.rel: [0.1, 0.25, 5.0]\noptions: {fast: true}\n")
+    path = _sweep_file(tmp_path, "grid:\n  robot.links[0].mass.rel: [0.1, 0.25, 5.0]\n"
+                                 "options: {fast: true}\n")
     r = _certify("sweep", str(path), "--workers", "2", cwd=tmp_path)
     assert r.returncode == 1, r.stderr
     assert "Traceback" not in r.stderr
@@ -165,7 +172,8 @@ def test_a_sweep_on_a_local_cluster_reports_the_failing_point_and_caches_the_oth
     assert all(float(row["xi1"]) > 0 for row in rows[:2])
     assert float(rows[0]["ultimate_bound_E"]) < float(rows[1]["ultimate_bound_E"])  # more load, more error
     df = pd.read_parquet(out / "sweep.parquet")
-    assert list(df["status"]) == ["ok", "ok", "failed"] and df["passed"].isna().tolist() == [False, False, True]
+    assert list(df["status"]) == ["ok", "ok", "failed"]
+    assert df["passed"].isna().tolist() == [False, False, True]  # nullable: a failed point has no verdict
     html = (out / "sweep.html").read_text()
     assert html.count("<svg") == 1 and "<script" not in html
     cached = sorted((out / "cache").iterdir())
@@ -300,7 +308,7 @@ def test_the_page_shows_user_text_and_obeys_none(tmp_path):
     assert ">x</a>" not in shown and "**bold** [x](" in shown  # no emphasis, no link of the user's making
 
 
-# -- the shipped example --------------------------------------------------------------------------------------
+# -- the shipped example ------------------------------------------------------------------------------------
 
 def test_the_shipped_example_is_the_output_of_its_sweep_file():
     """sweeps/slotine-li-load/: one row per point of the sweep file, in order, with the points' values and

@@ -305,7 +305,7 @@ def _sweep(data: Any, file: str) -> Sweep:
     if not isinstance(base_rel, str) or not base_rel or "\x00" in base_rel:
         raise _Invalid("base", "expected the path of a spec file, relative to the sweep file",
                        _shown(base_rel))
-    base = os.path.join(folder, base_rel)
+    base = os.path.normpath(os.path.join(folder, base_rel))
     try:
         load_spec(base)
     except SpecError as exc:
