@@ -5,7 +5,10 @@ problems/slotine-li-2link.yaml), in fast mode, without the cache (every point co
 gets a fresh local cluster whose workers have imported certify before the clock starts (a cluster's start
 is printed apart), then the same points. Prints points/s for each and the ratio; on an otherwise idle
 machine with 2 cores the ratio is close to 2 (the points are independent; what is left is the scheduler's
-round trips and the last point's tail).
+round trips and the last point's tail). Each line also says how many points ran at once on average (the
+seconds of every point in its worker over the wall time: how well Dask keeps the workers busy, whatever
+else the machine runs) and the load average, since other work on the cores slows each point down and the
+ratio with it.
 
 Usage: python benchmarks/sweep.py [--points N] [--problem problems/X.yaml] [--full]
 """
@@ -13,6 +16,7 @@ Usage: python benchmarks/sweep.py [--points N] [--problem problems/X.yaml] [--fu
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 import time
@@ -59,11 +63,12 @@ def main() -> None:
                 wall = time.perf_counter() - t
             assert run.failed == 0, [r.reason for r in run.results if r.status != "ok"]
             rates[workers] = len(points.points) / wall
-            mean = sum(r.seconds for r in run.results) / len(run.results)
+            busy = sum(r.seconds for r in run.results)
             plural = "s" if workers > 1 else " "
             print(f"{workers} worker{plural}: {len(points.points)} points in {wall:7.1f} s "
-                  f"= {rates[workers]:.3f} points/s (a point {mean:.1f} s in its worker; cluster started and "
-                  f"warmed in {started:.1f} s)", flush=True)
+                  f"= {rates[workers]:.3f} points/s; a point {busy / len(run.results):.1f} s in its worker, "
+                  f"{busy / wall:.2f} points at once on average; cluster started and warmed in "
+                  f"{started:.1f} s; load average {os.getloadavg()[0]:.1f}", flush=True)
     print(f"ratio 2 workers / 1 worker: {rates[2] / rates[1]:.2f}  ({Path(args.problem).name}, "
           f"{'full rigor' if args.full else '--fast'})")
 

@@ -489,7 +489,7 @@ def _sweep(argv: list[str]) -> int:
            f"{run.computed} computed in {run.seconds:.1f} s")
     for lost in data["lost_at"]:
         _print(f"  certification lost at point {lost['point']}: "
-               + ", ".join(f"{k} = {v}" for k, v in lost["values"]))
+               + ", ".join(f"{k} = {v}" for k, v in lost["settings"]))
     for r in run.results:
         if r.status != "ok":
             _print(f"  point {r.point.index} failed: {r.reason}")

@@ -231,8 +231,8 @@ def test_help_lists_every_command_and_option(capsys):
         cli.main(["--help"])
     out = capsys.readouterr().out
     assert exc.value.code == 0
-    for word in ("certify check SPEC.yaml", "certify replay", "certify report", "--jobs", "--no-simulate",
-                 "exit codes"):
+    for word in ("certify check SPEC.yaml", "certify replay", "certify report", "certify sweep", "--jobs",
+                 "--no-simulate", "exit codes"):
         assert word in out, word
 
 

@@ -30,7 +30,7 @@ from certify.sweep.spec import parse_key, set_value, spec_text
 from tests._small import ENV, ONE_LINK, write
 from tests.conftest import ROOT
 
-EXAMPLE = ROOT / "sweeps" / "slotine-li-load.yaml"
+EXAMPLES = sorted((ROOT / "sweeps").glob("*.yaml"))
 
 
 def _sweep_file(folder: Path, body: str, name: str = "sweep.yaml") -> Path:
@@ -292,13 +292,24 @@ def test_the_page_shows_user_text_and_obeys_none(tmp_path):
     sweep = load_sweep(_sweep_file(tmp_path, "grid:\n  robot.links[0].mass.rel: [0.1, 0.2]\n"))
     sweep = dataclasses.replace(sweep, description=evil, base=evil)
     p = plan(sweep)
+    lost = {"verdict": "not_certified", "passed": False, "reason": "Theorem 1 does not hold",
+            "theorem1": {"holds": False, "xi1": -3.5, "ultimate_bound_E": None,
+                         "region_of_attraction_y": None},
+            "controller": {"alpha": 2.0, "Kp": [[10.0]], "Kv": [[20.0]]}}
     results = (PointResult(p.points[0], "failed", evil, False, 0.0, None),
-               PointResult(p.points[1], "failed", "SpecError: nope", False, 0.0, None))
+               PointResult(p.points[1], "ok", "", False, 1.0, lost))
     df = table(Run(results, 0, 2, 0.0), sweep.keys)
+    assert list(df["status"]) == ["failed", "ok"] and df["xi1"][1] == -3.5 and df["Kv_eig_max"][1] == 20.0
     data = page_data(sweep, Run(results, 0, 2, 0.0), df)
+    assert data["counts"] == {"points": 2, "certified": 0, "estimated": 0, "lost": 1, "failed": 1,
+                              "cached": 0}
     html = render_html(data)
     assert "<script>" not in html and "&lt;script&gt;alert(1)&lt;/script&gt;" in html
     assert "\x1b" not in html
+    assert "Certification is lost at: point 2 (<code>robot.links[0].mass.rel</code> = 0.2)" in html
+    assert '<tr class="lost">' in html and '<tr class="failed">' in html
+    svg = html[html.index("<svg"):html.index("</svg>")]
+    assert "#d62728" in svg and "certification lost" in svg  # the lost point drawn in red, in the legend
     md = render_markdown(data)
     assert "\x1b" not in md
     import cmarkgfm  # GitHub's parser: the escaped text shows as text
@@ -310,13 +321,14 @@ def test_the_page_shows_user_text_and_obeys_none(tmp_path):
 
 # -- the shipped example ------------------------------------------------------------------------------------
 
-def test_the_shipped_example_is_the_output_of_its_sweep_file():
-    """sweeps/slotine-li-load/: one row per point of the sweep file, in order, with the points' values and
-    hashes (so the table was computed from this sweep file, this base spec and this certify), and the
+@pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_the_shipped_example_is_the_output_of_its_sweep_file(example):
+    """sweeps/NAME/: one row per point of sweeps/NAME.yaml, in order, with the points' values and hashes (so
+    the table was computed from this sweep file, this base spec and this certify), every point run, and the
     Parquet table the same as the CSV. A quick check: nothing is run again."""
-    sweep = load_sweep(EXAMPLE)
+    sweep = load_sweep(example)
     p = plan(sweep)
-    out = EXAMPLE.with_suffix("")
+    out = example.with_suffix("")
     rows = _rows(out / "sweep.csv")
     assert len(rows) == len(p.points) >= 8
     for row, pt in zip(rows, p.points, strict=True):

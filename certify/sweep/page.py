@@ -103,7 +103,7 @@ def page_data(sweep: Sweep, run: Run, df: pd.DataFrame) -> dict[str, Any]:
         rows.append({"category": rec["category"], "cells": cells})
     figures = [{"key": k, "svg": plots.against(records, k, sweep.keys, f"sweep{i}")}
                for i, k in enumerate(sweep.keys, 1)]
-    lost_at = [{"point": rec["point"], "values": [(k, _text(rec[k])) for k in sweep.keys]}
+    lost_at = [{"point": rec["point"], "settings": [(k, _text(rec[k])) for k in sweep.keys]}
                for rec in records if rec["category"] == "lost"]
     return {"name": sweep.name, "description": sweep.description, "base": sweep.base, "file": sweep.file,
             "keys": list(sweep.keys), "options": _options(sweep), "version": __version__, "counts": counts,
