@@ -5,11 +5,12 @@ page byte for byte).
 
 Points are drawn by category (`certify.sweep.table.category`): certified (filled circles), estimated (open
 circles: --fast, sampled constants), lost (red crosses, and a red dashed line across the three panels:
-certification lost there, where Theorem 1 gives no bound), failed (a grey dotted line: the point did not
-run). With several keys, the points that share the other keys' values are joined by a line (up to
-`MAX_LINES` such lines; beyond, points only). The only text drawn is the tool's and the key paths, which
-certify/sweep/spec.py holds to letters, digits, ``_``, ``.`` and ``[n]``; a key whose values are not numbers
-(a robot file) is drawn at positions 1, 2, ... named in the table, never by its text.
+certification lost there; the numbers drawn, where Theorem 1 gives some, certify nothing), failed (a grey
+dotted line: the point did not run). With several keys, the points that share the other keys' values are
+joined by a line (up to `MAX_LINES` such lines; beyond, points only). The only text drawn is the tool's and
+the key paths, which certify/sweep/spec.py holds to letters, digits, ``_``, ``.`` and ``[n]`` (no ``$``, so
+no mathtext); a key whose values are not numbers (a robot file) is drawn at positions 1, 2, ... named in
+the table, never by its text.
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ def _groups(rows: list[dict], key: str, keys: Sequence[str]) -> list[list[int]]:
 def against(rows: list[dict], key: str, keys: Sequence[str], name: str) -> Markup:
     """The three panels for ``key``: ``rows`` are the table's rows (dicts with the table's columns and
     "category"); ``name`` prefixes the figure's ids."""
-    with matplotlib.rc_context({**RC, "text.parse_math": False}):
+    with matplotlib.rc_context(RC):
         return _draw(rows, key, keys, name)
 
 
@@ -102,8 +103,6 @@ def _draw(rows: list[dict], key: str, keys: Sequence[str], name: str) -> Markup:
         if column != "xi1" and len(pos) > 1 and pos.max() / pos.min() > 30:
             ax.set_yscale("log")
         ax.set_title(title, loc="left")
-    if any(c == "lost" for c in cats):
-        axes[1].plot([], [], color=RED, linestyle="--", linewidth=1.0, label="lost: no bound")
     if any(c == "failed" for c in cats):
         axes[1].plot([], [], color=GREY, linestyle=":", linewidth=1.0, label="point failed (table)")
     handles, labels = [], []
