@@ -184,12 +184,14 @@ def _result(outcome, cert: dict[str, Any]) -> Result:
 
 def run(spec: Spec | str | os.PathLike[str] | Mapping[str, Any], *, fast: bool = False,
         simulate: bool | None = None, jobs: int = 2, tol: float = 0.01, budget: int | None = None,
-        progress: Callable[[Event], None] | None = None) -> Result:
+        progress: Callable[[Event], None] | None = None, scheduler: str | None = None) -> Result:
     """The command line's run of ``spec`` (a `Spec`, or what `load` takes): rigorous constants, gains
     (synthesized when the spec has none), Theorems 1 and 2, the baseline of [6] and, unless ``fast`` or
     ``simulate=False``, the campaign. ``tol``, ``budget`` and ``jobs`` are the command line's --tol,
     --budget (default: 80,000 boxes per constant, 20,000 for arms of 4 or more links) and --jobs; the result
-    depends on none of the processes' count. ``progress`` receives the stages' `certify.progress.Event`s."""
+    depends on none of the processes' count. ``progress`` receives the stages' `certify.progress.Event`s.
+    ``scheduler``: the address of a running Dask scheduler whose workers evaluate the branch and bound's
+    batches (the command line's --scheduler); the same result."""
     from .bounds.rigorous import BBSettings
     from .certificate import certificate
     from .pipeline import run as pipeline_run
@@ -201,9 +203,9 @@ def run(spec: Spec | str | os.PathLike[str] | Mapping[str, Any], *, fast: bool =
     if not 0 < tol < 1:
         raise ValueError(f"tol: expected a relative gap with 0 < tol < 1, got {tol!r}")
     if budget is None:
-        settings = BBSettings.default_for(spec.robot.n, tol=tol, workers=jobs)
+        settings = BBSettings.default_for(spec.robot.n, tol=tol, workers=jobs, scheduler=scheduler)
     elif isinstance(budget, int) and budget >= 1:
-        settings = BBSettings(tol=tol, max_boxes=budget, workers=jobs)
+        settings = BBSettings(tol=tol, max_boxes=budget, workers=jobs, scheduler=scheduler)
     else:
         raise ValueError(f"budget: expected a number of boxes per constant >= 1, got {budget!r}")
     outcome = pipeline_run(spec, fast=fast, progress=progress, settings=settings, simulate=simulate)

@@ -120,6 +120,10 @@ def _parser(check: bool) -> argparse.ArgumentParser:
                         "1: everything in this process); the certificate does not depend on it. Forked where "
                         "the platform can fork; CERTIFY_START_METHOD=spawn starts fresh interpreters "
                         "instead (as on Windows; slower to start)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="evaluate the branch and bound's batches on the workers of the running Dask "
+                        "scheduler at ADDRESS (tcp://HOST:PORT) instead of --jobs local processes: the same "
+                        "certificate, on more machines (the simulation campaign stays local)")
     p.add_argument("--no-simulate", action="store_true",
                    help="skip the closed-loop campaign: the proof stands without it, but nothing confirms it "
                         "(certificate.json's simulation says 'not run')")
@@ -643,10 +647,16 @@ def _prove(argv: list[str], args, path: str, spec, staging, say, t0: float, base
     from .report import html_data, render_html, render_markdown, render_summary
 
     say(Event("", f"spec {path}: {spec.robot.n}-link {spec.robot.kind} arm '{spec.name}'"))
+    if args.scheduler is not None and not args.fast:
+        from .cluster import connect
+
+        say(Event("", f"branch and bound on the Dask scheduler at {args.scheduler}"))
+        connect(args.scheduler)  # one that does not answer, or has no worker, is exit 2 now, not mid-run
+    how = {"tol": args.tol, "workers": args.jobs, "scheduler": args.scheduler}
     if args.budget is None:
-        settings = BBSettings.default_for(spec.robot.n, tol=args.tol, workers=args.jobs)
+        settings = BBSettings.default_for(spec.robot.n, **how)
     else:
-        settings = BBSettings(tol=args.tol, max_boxes=args.budget, workers=args.jobs)
+        settings = BBSettings(max_boxes=args.budget, **how)
     outcome = run(spec, fast=args.fast, progress=say, settings=settings,
                   simulate=False if args.no_simulate else None)
     cert = certificate(outcome, command=" ".join(shlex.quote(a) for a in ["certify", *argv]))

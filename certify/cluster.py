@@ -33,7 +33,8 @@ _CLIENTS: dict[str, Any] = {}
 def connect(address: str):
     """The process's `distributed.Client` of the scheduler at ``address`` (opened on first use).
 
-    Raises `certify.errors.UsageError` (exit 2) when the scheduler cannot be reached in CONNECT_TIMEOUT_S.
+    Raises `certify.errors.UsageError` (exit 2) when the scheduler cannot be reached, or has no worker, within
+    CONNECT_TIMEOUT_S.
     """
     client = _CLIENTS.get(address)
     if client is not None and client.status == "running":
@@ -44,6 +45,12 @@ def connect(address: str):
         client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
         raise UsageError(f"--scheduler {address}: cannot reach a Dask scheduler there ({exc})") from None
+    try:
+        client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+    except TimeoutError:
+        client.close()
+        raise UsageError(f"--scheduler {address}: the scheduler has no worker (none joined within "
+                         f"{CONNECT_TIMEOUT_S} s)") from None
     _CLIENTS[address] = client
     return client
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 PKG = Path(__file__).resolve().parents[1] / "certify"
 ORDER = [
-    "errors", "files", "progress", "workers", "spec", "model", "bounds", "theorems", "synthesis",
+    "errors", "files", "progress", "workers", "cluster", "spec", "model", "bounds", "theorems", "synthesis",
     "simulation", "report",
 ]
 TOP = {"pipeline", "certificate", "cli", "api", "regenerate", "output", "replay", "sweep", "__init__",

@@ -89,3 +89,33 @@ def test_tasks_that_send_chunks_to_their_own_cluster_do_not_deadlock(local_clust
     client = cluster.connect(local_cluster.scheduler_address)
     futures = [client.submit(_point, local_cluster.scheduler_address, k, pure=False) for k in (1.0, 2.0)]
     assert [f.result(timeout=60) for f in futures] == [499500.0, 999000.0]
+
+
+def test_the_command_line_refuses_a_scheduler_that_does_not_answer(tmp_path, monkeypatch, capsys):
+    from certify import cli
+    from tests._small import ONE_LINK, write
+
+    monkeypatch.setattr(cluster, "CONNECT_TIMEOUT_S", 1)
+    code = cli.main([write(tmp_path, ONE_LINK).as_posix(), "--out", str(tmp_path / "out"), "--quiet",
+                     "--scheduler", "tcp://127.0.0.1:9"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--scheduler tcp://127.0.0.1:9: cannot reach" in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()  # refused before anything was written
+
+
+def test_the_command_line_hands_the_scheduler_to_the_branch_and_bound(tmp_path, monkeypatch, local_cluster):
+    from certify import cli, pipeline
+    from tests._small import ONE_LINK, write
+
+    seen = []
+    real = pipeline.run
+
+    def run(spec, **kw):
+        seen.append(kw["settings"].scheduler)
+        return real(spec, **kw)
+
+    monkeypatch.setattr(pipeline, "run", run)
+    address = local_cluster.scheduler_address
+    code = cli.main([write(tmp_path, ONE_LINK).as_posix(), "--out", str(tmp_path / "out"), "--quiet",
+                     "--no-simulate", "--scheduler", address])
+    assert code == 0 and seen == [address]
