@@ -252,12 +252,13 @@ def _simulation(cert: dict) -> list[str]:
         L.append(f"\nNo campaign: {md_inline(sim.get('note') or '')}.")
         return L
     w = sim["worst_case"]
+    on = ("max ||y(t)|| / envelope, on max ||E(t)|| from y(0) = 0 and on max |T_i(t)| over its certified "
+          "bound" if sim.get("torque_bound") else "max ||y(t)|| / envelope and on max ||E(t)|| from y(0) = 0")
     L.append(
         f"\n{sim['runs']} closed-loop runs on an independent plant ({md_inline(sim['plant'])}), parameters "
         "at the vertices and inside the box, initial errors at 0 and on the sphere ||y(0)|| = "
         "initial_error, Coulomb friction and disturbance pushing along S, then a seeded adversarial search "
-        "(an evolution strategy on max ||y(t)|| / envelope and on max ||E(t)|| from y(0) = 0, from the "
-        "worst runs)."
+        f"(an evolution strategy on {on}, from the worst runs)."
     )
     if sim["violations"]:
         verdict = " — SOUNDNESS FAILURE"
