@@ -6,11 +6,11 @@ then random interior points; initial errors alternate between y(0) = 0 and point
 ``||y(0)|| = initial_error``; Coulomb friction and the disturbance push along S (they enter V*dot as
 ``S' F``), smoothed by tanh so the integrator (BDF: error-controlled and implicit, since the loop is stiff
 when Kv / m1 is large) sees a smooth field.
-Then a seeded adversarial search of SEARCH_TRIALS runs: for each of ``max_t ||y(t)|| / envelope``,
-``max_t ||E(t)||`` from y(0) = 0 (what the ultimate bound covers) and, with torque limits,
-``max_t |T_i(t)|`` over its certified bound, a (1 + lambda) evolution strategy perturbs the parameters and
-initial error of the worst run so far, growing its step on success and halving it on failure, over
-SEARCH_ROUNDS rounds.
+Then a seeded adversarial search of SEARCH_TRIALS runs (at most SEARCH_PER_RUN per planned run): for
+each of ``max_t ||y(t)|| / envelope``, ``max_t ||E(t)||`` from y(0) = 0 (what the ultimate bound covers)
+and, with torque limits, ``max_t |T_i(t)|`` over its certified bound, a (1 + lambda) evolution strategy
+perturbs the parameters and initial error of the worst run so far, growing its step on success and halving
+it on failure, over SEARCH_ROUNDS rounds.
 
 Runs are integrated in batches (`simulate_batch`, `certify.simulation.batched`): one BDF over the stacked
 states of up to STACK / 2n runs, with a block-diagonal Jacobian and the tolerances divided by sqrt(N), so
@@ -89,6 +89,7 @@ SEARCH_ROUNDS = 4  # adversarial search rounds (each waits for the previous one:
 # so 128 trials, (1 + 16) evolution strategies on two objectives, take about twice the time 16 did and
 # search eight times as widely
 SEARCH_TRIALS = 128
+SEARCH_PER_RUN = 4  # ... but at most 4 per planned run: a campaign asked to be short stays short
 
 
 @dataclass(frozen=True)
@@ -579,16 +580,19 @@ def run_campaign(
     bounds: Bounds,
     *,
     workers: int = 2,
-    search: int = SEARCH_TRIALS,
+    search: int | None = None,
     progress: Progress | None = None,
 ) -> Campaign:
-    """The whole campaign: planned runs, then ``search`` runs of a seeded adversarial search from the worst
-    ones (SEARCH_ROUNDS rounds of an evolution strategy on the envelope ratio, on the tracking error from
-    rest and, with torque limits, on the torque against its certified bound)."""
+    """The whole campaign: planned runs, then ``search`` runs (default: SEARCH_TRIALS, at most
+    SEARCH_PER_RUN per planned run) of a seeded adversarial search from the worst ones (SEARCH_ROUNDS rounds
+    of an evolution strategy on the envelope ratio, on the tracking error from rest and, with torque limits,
+    on the torque against its certified bound)."""
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     rng = np.random.default_rng(spec.simulation.seed)
     loop = ClosedLoop.of(spec, arm, traj, bounds)
+    if search is None:
+        search = min(SEARCH_TRIALS, SEARCH_PER_RUN * max(spec.simulation.runs, 2))
     with Forked(lambda *runs: simulate_batch(loop, list(runs)), workers) as forked:  # one pool for all
         return _search(spec, arm, loop, forked, rng, search, say, t0)
 
