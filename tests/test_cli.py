@@ -252,7 +252,9 @@ def test_no_simulate_and_one_job_give_the_same_proof(tmp_path, small, monkeypatc
     from certify import workers
     from certify.regenerate import scrub
 
-    args = [str(small["gains"]), "--quiet"]
+    # eight planned runs: the campaign's batches (two of four) then go to the workers, as its search's do
+    spec = write(tmp_path, ONE_LINK.replace("runs: 2,", "runs: 8,"), "eight-runs.yaml")
+    args = [str(spec), "--quiet"]
     assert cli.main(["check", *args, "--out", str(tmp_path / "two")]) == 0
     assert cli.main(["check", *args, "--jobs", "1", "--out", str(tmp_path / "one")]) == 0
     monkeypatch.setenv("CERTIFY_START_METHOD", "spawn")
