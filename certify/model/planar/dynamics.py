@@ -134,18 +134,21 @@ class PlanarArm:
             "...i,ik,il->...kl", inertia, mask, mask
         )
 
+    @cached_property
+    def _dM_index(self) -> tuple[np.ndarray, np.ndarray]:
+        """``top[j, k] = max(j, k)`` and ``moved[i, j, k, l]``: joints j, k and l all move body i."""
+        n, mask = self.n, self._mask_array
+        moved = mask[:, :, None, None] * mask[:, None, :, None] * mask[:, None, None, :]
+        return np.maximum.outer(np.arange(n), np.arange(n)), moved
+
     def dM(self, q: np.ndarray, theta: np.ndarray, _bodies=None) -> np.ndarray:
-        """``dM[..., j, k, l] = dM_kl / dq_j`` (..., n, n, n)."""
+        """``dM[..., j, k, l] = dM_kl / dq_j`` (..., n, n, n): ``sum_i m_i [j, k, l move i] (a_ijkl +
+        a_ijlk)`` with ``a_ijkl = (p_i - o_max(j,k)) x (p_i - o_l)``."""
         D, m, _ = _bodies if _bodies is not None else self._bodies(q, theta)
-        n = self.n
-        mask = self._mask()
-        top = np.maximum.outer(np.arange(n), np.arange(n))  # top[j, k] = max(j, k)
-        Dtop = D[..., top, :]  # (..., i, j, k, 2) = p_i - o_max(j,k)
-        w = m[..., :, None, None, None] * (
-            mask[:, :, None, None] * mask[:, None, :, None] * mask[:, None, None, :]
-        )  # (..., i, j, k, l)
-        a = _cross(Dtop[..., :, :, :, None, :], D[..., :, None, None, :, :])  # (p-o_max(j,k)) x (p-o_l)
-        return np.einsum("...ijkl,...ijkl->...jkl", w, a + np.swapaxes(a, -1, -2))
+        top, moved = self._dM_index
+        a = _cross(D[..., top, None, :], D[..., :, None, None, :, :])  # (..., i, j, k, l)
+        half = np.einsum("...i,ijkl,...ijkl->...jkl", m, moved, a)
+        return half + np.swapaxes(half, -1, -2)
 
     def christoffel(self, q: np.ndarray, theta: np.ndarray, _bodies=None) -> np.ndarray:
         """``c[..., i, j, k] = 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k)`` (MATH.md section 1)."""

@@ -110,9 +110,11 @@ class Kinematics:
 
 
 def _rot_z(t: np.ndarray) -> np.ndarray:
+    t = np.asarray(t, float)
     c, s = np.cos(t), np.sin(t)
-    z, one = np.zeros_like(t), np.ones_like(t)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, one], -1)], -2)
+    R = np.zeros(t.shape + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
+    return R
 
 
 def _rot_x(t: float) -> np.ndarray:
@@ -129,13 +131,13 @@ def kinematics(chain: Chain | DHTable, q: np.ndarray) -> Kinematics:
     p = np.zeros(batch + (3,))
     Rs, ps, zs, os_ = [], [], [], []
     for i in range(ch.n):
-        p = p + np.einsum("...ab,b->...a", R, ch.X_p[i])
+        p = p + R @ ch.X_p[i]
         R = R @ ch.X_R[i]
         zs.append(R[..., :, 2])
         os_.append(p)
         R = R @ _rot_z(q[..., i])
         Rs.append(R @ ch.B_R[i])
-        ps.append(p + np.einsum("...ab,b->...a", R, ch.B_p[i]))
+        ps.append(p + R @ ch.B_p[i])
     return Kinematics(np.stack(Rs, -3), np.stack(ps, -2), np.stack(zs, -2), np.stack(os_, -2))
 
 
@@ -152,8 +154,11 @@ def origin_inertia(mass: np.ndarray, com: np.ndarray, inertia_com: np.ndarray) -
 
 def symmetric(xx, yy, zz, xy, xz, yz) -> np.ndarray:
     """The symmetric 3x3 matrices (..., 3, 3) with these entries (each (...))."""
-    rows = (np.stack([xx, xy, xz], -1), np.stack([xy, yy, yz], -1), np.stack([xz, yz, zz], -1))
-    return np.stack(rows, -2)
+    entries = [np.asarray(e, float) for e in (xx, yy, zz, xy, xz, yz)]
+    out = np.empty(np.broadcast_shapes(*(e.shape for e in entries)) + (3, 3))
+    for (i, j), e in zip(((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)), entries, strict=True):
+        out[..., i, j] = out[..., j, i] = e
+    return out
 
 
 def _unpack(pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -163,13 +168,13 @@ def _unpack(pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return pi[..., 0], pi[..., 1:4], symmetric(xx, yy, zz, xy, xz, yz)
 
 
-def _world(kin: Kinematics, pi: np.ndarray):
-    """m (..., n), h_w (..., n, 3), I_w (..., n, 3, 3): each body's parameters in the base frame."""
+def _world(kin: Kinematics, pi: np.ndarray, rotated: bool = True):
+    """m (..., n), h_w (..., n, 3), I_w (..., n, 3, 3): each body's parameters in the base frame (I_w None
+    unless ``rotated``)."""
     m, h, inertia = _unpack(pi)
     R = kin.R
-    hw = np.einsum("...ab,...b->...a", R, h)
-    Iw = R @ inertia @ np.swapaxes(R, -1, -2)
-    return m, hw, Iw
+    hw = (R @ h[..., None])[..., 0]
+    return m, hw, (R @ inertia @ np.swapaxes(R, -1, -2) if rotated else None)
 
 
 def _cross(u: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -177,13 +182,16 @@ def _cross(u: np.ndarray, w: np.ndarray) -> np.ndarray:
     operands into a moved layout, several times slower on the batches here)."""
     u0, u1, u2 = u[..., 0], u[..., 1], u[..., 2]
     w0, w1, w2 = w[..., 0], w[..., 1], w[..., 2]
-    return np.stack([u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0], -1)
+    out = np.empty(np.broadcast_shapes(u.shape, w.shape))
+    out[..., 0], out[..., 1], out[..., 2] = u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0
+    return out
 
 
 def _skew(u: np.ndarray) -> np.ndarray:
-    x, y, z = u[..., 0], u[..., 1], u[..., 2]
-    o = np.zeros_like(x)
-    return np.stack([np.stack([o, -z, y], -1), np.stack([z, o, -x], -1), np.stack([-y, x, o], -1)], -2)
+    out = np.zeros(u.shape + (3,))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -u[..., 2], u[..., 1], -u[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = u[..., 2], -u[..., 1], u[..., 0]
+    return out
 
 
 def _mcross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -200,23 +208,30 @@ def _suffix_sum(x: np.ndarray, axis: int) -> np.ndarray:
 def _composite(kin: Kinematics, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """S (..., n, 6): the joint axes as unit twists ``(z_j, o_j x z_j)`` at the base origin; Ic (..., n, 6,
     6): the composite spatial inertias about the base origin, ``Ic_j = sum_{i >= j}`` of body i's
-    ``[[I_O, [h]x], [[h]x', m 1]]`` (I_O its inertia about the origin, h = m p_i + h_w its first moment)."""
+    ``[[I_O, [h]x], [[h]x', m 1]]`` (I_O its inertia about the origin, h = m p_i + h_w its first moment).
+    With ``[a]x [b]x = b a' - (a . b) 1``, body i's ``I_O = I_w - m [p]x [p]x - [p]x [h_w]x - [h_w]x [p]x =
+    I_w - p h' - h_w p' + (m |p|^2 + 2 p . h_w) 1``; the sums over i >= j are taken of I_O, h and m, and the
+    6 x 6 matrices built once from them."""
     m, hw, Iw = _world(kin, pi)
     p = kin.p
     h = m[..., None] * p + hw
-    P, Hw = _skew(p), _skew(hw)
-    IO = Iw - m[..., None, None] * (P @ P) - P @ Hw - Hw @ P  # [a]x' = -[a]x
+    trace = m * np.sum(p * p, -1) + 2.0 * np.sum(p * hw, -1)
+    IO = Iw - p[..., :, None] * h[..., None, :] - hw[..., :, None] * p[..., None, :]
+    IO = IO + trace[..., None, None] * np.eye(3)
+    IO, h, m = _suffix_sum(IO, -3), _suffix_sum(h, -2), _suffix_sum(m, -1)
+    Ic = np.zeros(IO.shape[:-2] + (6, 6))
+    Ic[..., :3, :3] = IO
     Hh = _skew(h)
-    eye = np.broadcast_to(np.eye(3), IO.shape)
-    body = np.concatenate([np.concatenate([IO, Hh], -1),
-                           np.concatenate([np.swapaxes(Hh, -1, -2), m[..., None, None] * eye], -1)], -2)
+    Ic[..., :3, 3:] = Hh
+    Ic[..., 3:, :3] = np.swapaxes(Hh, -1, -2)
+    Ic[..., [3, 4, 5], [3, 4, 5]] = m[..., None]
     S = np.concatenate([kin.z, _cross(kin.o, kin.z)], -1)
-    return S, _suffix_sum(body, -3)
+    return S, Ic
 
 
 def _carried(S: np.ndarray, Ic: np.ndarray) -> np.ndarray:
     """(..., j, b, 6): ``Ic_j S_b``."""
-    return np.einsum("...jxy,...by->...jbx", Ic, S)
+    return np.swapaxes(Ic @ np.swapaxes(S, -1, -2)[..., None, :, :], -1, -2)
 
 
 def _mass(S: np.ndarray, A: np.ndarray, armature) -> np.ndarray:
@@ -228,17 +243,11 @@ def _mass(S: np.ndarray, A: np.ndarray, armature) -> np.ndarray:
 
 def _mass_derivative(S: np.ndarray, A: np.ndarray) -> np.ndarray:
     n = S.shape[-2]
-    X = _mcross(S[..., :, None, :], S[..., None, :, :])  # (..., k, a, 6)
-    a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-    k3, a3, b3 = np.meshgrid(np.arange(n), np.arange(n), np.arange(n), indexing="ij")
-    c3 = np.maximum(np.maximum(a3, b3), k3)
-    before = (np.arange(n)[:, None] < np.arange(n)[None, :]).astype(float)[..., None]  # [k, a]: k < a
-    Xb = X * before
-    e = np.einsum
-    return (e("...kax,...abx->...kab", Xb, A[..., np.maximum(a, b), b, :])
-            + e("...abx,...kbx->...kab", A[..., np.maximum(a, b), a, :], Xb)
-            - e("...kax,...kabx->...kab", X, A[..., c3, b3, :])
-            - e("...kabx,...kbx->...kab", A[..., c3, a3, :], X))
+    X = _mcross(S[..., :, None, :], S[..., None, :, :])  # (..., k, a, 6): S_k x S_a
+    X = X * (np.arange(n)[:, None] > np.arange(n)[None, :])[..., None]  # [k > a]
+    k, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    D = -(X @ np.swapaxes(A[..., np.maximum(k, b), b, :], -1, -2))  # (..., k, a, b)
+    return D + np.swapaxes(D, -1, -2)
 
 
 def mass_matrix(kin: Kinematics, pi: np.ndarray, armature: np.ndarray | float = 0.0) -> np.ndarray:
@@ -274,7 +283,7 @@ def christoffel(dM: np.ndarray) -> np.ndarray:
 def _moments(kin: Kinematics, pi: np.ndarray) -> np.ndarray:
     """``w_k = sum_{i >= k} (m_i (p_i - o_k) + h_w,i)`` (..., n, 3): the first moment joint k carries, about
     a point of its axis."""
-    m, hw, _ = _world(kin, pi)
+    m, hw, _ = _world(kin, pi, rotated=False)
     h = m[..., None] * kin.p + hw
     return _suffix_sum(h, -2) - _suffix_sum(m, -1)[..., None] * kin.o
 
