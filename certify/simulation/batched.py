@@ -35,6 +35,7 @@ decided by work, never by seconds).
 
 from __future__ import annotations
 
+import enum
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -43,31 +44,44 @@ import numpy as np
 import scipy.sparse as sparse
 from scipy.integrate import BDF
 
-__all__ = ["RTOL", "ATOL", "Batch", "integrate_batch"]
+__all__ = ["RTOL", "ATOL", "Batch", "RunStatus", "integrate_batch"]
 
 RTOL, ATOL = 1e-6, 1e-9  # each run's own tolerances (the unbatched integration's)
 DENSE = 16  # states: a stack this small is faster with scipy's dense Jacobian and LU
 
 
+class RunStatus(enum.Enum):
+    """How a run's integration ended: only a finished run confirms anything."""
+
+    FINISHED = "finished"
+    WORK_CAP = "work cap"  # stopped after its cap of right-hand-side evaluations
+    FAILED = "integration failed"  # the integrator gave up (step size too small, non-finite state)
+
+
 @dataclass(frozen=True)
 class Batch:
-    """How a batch's integration ended: when ``finished``, ``t`` (T,) s and ``X`` (N, T, m) sample every run
-    over [0, duration]; else ``reason`` says why it stopped (its runs are then to be integrated one by one).
-    ``evaluations``: right-hand-side evaluations per run (the same for every run of the batch)."""
+    """How a batch's integration ended. ``t`` (T,) s and ``X`` (N, T, m) sample every run over [0,
+    t_reached] (all of [0, duration] when finished; at least t = 0); ``evaluations``: right-hand-side
+    evaluations per run (the same for every run of the batch); ``message`` says why it stopped early."""
 
-    finished: bool
+    status: RunStatus
     t: np.ndarray
     X: np.ndarray
     evaluations: int
-    reason: str = ""
+    t_reached: float
+    message: str = ""
+
+    @property
+    def finished(self) -> bool:
+        return self.status is RunStatus.FINISHED
 
 
 class _WorkCap(Exception):
-    pass
+    """Raised from the right-hand side when the runs have used their work cap."""
 
 
 class _NonFinite(Exception):
-    pass
+    """Raised from the right-hand side when the dynamics are no longer numbers (BDF would crash on them)."""
 
 
 def integrate_batch(
@@ -75,7 +89,8 @@ def integrate_batch(
 ) -> Batch:
     """BDF over the stacked states of N runs from ``X0`` (N, m) over [0, duration], sampled at ``samples``
     even times, each run held to rtol 1e-6, atol 1e-9 (the module's docstring says why), at most ``cap``
-    right-hand-side evaluations per run.
+    right-hand-side evaluations per run; one run (N = 1) is exactly scipy's BDF at those tolerances, stepped
+    here so that it can stop.
 
     ``rhs(t, X)`` takes X (k, N, m), k stacked states of every run at time t, and returns their
     derivatives, (k, N, m).
@@ -96,30 +111,38 @@ def integrate_batch(
 
     t_eval = np.linspace(0.0, duration, samples)
     ts, xs, i = [], [], 0
+    status, message = RunStatus.FINISHED, ""
     shrink = math.sqrt(N)
-    pattern = sparse.block_diag([np.ones((m, m))] * N, format="csc")
-    empty = np.zeros((0, N, m))
+    solver = None
     try:
+        pattern = sparse.block_diag([np.ones((m, m))] * N, format="csc") if N * m > DENSE else None
         solver = BDF(stacked, 0.0, X0.reshape(-1), duration, rtol=RTOL / shrink, atol=ATOL / shrink,
-                     jac_sparsity=pattern if N * m > DENSE else None, vectorized=True)
+                     jac_sparsity=pattern, vectorized=True)
         # Newton's test as a lone run's (scipy's own value at rtol): on the stack's norm it is stricter
         # for each run (the sum of the runs' squared norms is bounded by the one tolerance)
         solver.newton_tol = max(10 * np.finfo(float).eps / RTOL, min(0.03, RTOL**0.5))
         while solver.status == "running":
             msg = solver.step()
             if solver.status == "failed":
-                return Batch(False, t_eval[:0], empty, min(used, cap), f"the integrator failed: {msg}")
+                status, message = RunStatus.FAILED, str(msg)
+                break
             j = int(np.searchsorted(t_eval, solver.t, side="right"))
             if j > i:
                 ts.append(t_eval[i:j])
                 xs.append(solver.dense_output()(t_eval[i:j]).T)
                 i = j
     except _WorkCap:
-        return Batch(False, t_eval[:0], empty, cap, f"the work cap of {cap:,} evaluations per run")
+        status = RunStatus.WORK_CAP
     except _NonFinite as exc:
-        return Batch(False, t_eval[:0], empty, min(used, cap),
-                     f"the dynamics became non-finite at t = {exc.args[0]:.4g} s")
-    X = np.concatenate(xs).reshape(-1, N, m)
-    if not np.isfinite(X).all():
-        return Batch(False, t_eval[:0], empty, used, "the state became non-finite")
-    return Batch(True, np.concatenate(ts), X.transpose(1, 0, 2), used)
+        status, message = RunStatus.FAILED, f"the dynamics became non-finite at t = {exc.args[0]:.4g} s"
+    t_reached = float(solver.t) if solver is not None else 0.0
+    if ts:
+        t, X = np.concatenate(ts), np.concatenate(xs).reshape(-1, N, m)
+    else:
+        t, X = np.zeros(1), X0[None].copy()
+    bad = ~np.isfinite(X).all(axis=(1, 2))
+    if bad.any():  # a state that is no longer a number: keep what came before it
+        k = int(bad.argmax())
+        t, X = (t[:k], X[:k]) if k else (np.zeros(1), X0[None].copy())
+        status, message = RunStatus.FAILED, "the state became non-finite"
+    return Batch(status, t, X.transpose(1, 0, 2), min(used, cap), t_reached, message)

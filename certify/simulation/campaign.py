@@ -41,7 +41,6 @@ Checks, each a soundness failure when violated beyond integration slack:
 
 from __future__ import annotations
 
-import enum
 import itertools
 import math
 import time
@@ -49,7 +48,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
-from scipy.integrate import BDF
 
 from ..model.controller import control_torque
 from ..model.manipulator import Manipulator
@@ -57,7 +55,7 @@ from ..model.trajectory import DesiredTrajectory
 from ..progress import Event, Progress
 from ..spec.types import Spec
 from ..workers import Forked
-from .batched import integrate_batch
+from .batched import RunStatus, integrate_batch
 from .plant import TruePlant
 
 __all__ = ["SLACK", "Campaign", "ClosedLoop", "RunResult", "RunSpec", "RunStatus", "run_campaign", "simulate",
@@ -77,11 +75,13 @@ ABS_SLACK = 1e-5
 # has gone stiff (y(0) = 1e6: BDF's steps shrink without end) stops there after ~0.3 ms per evaluation.
 WORK_BASE = 20_000
 WORK_PER_SECOND = 10_000
-# At most this many states (2n a run) integrated together. Measured (10 s runs, time of a batch of N / time
-# of one plain solve_ivp run): planar2-payload N = 2: 1.27, 4: 1.47, 8: 1.86, 16: 2.57, 32: 3.76 (0.12 a
-# run); panda-payload (2n = 14) N = 4: 1.10, 8: 1.45, 16: 3.24 (the Jacobian's 14 N states a call and the
-# shared step start to cost more than they save): about 128 states, 32 planar 2-link runs or 9 Panda runs
-STACK = 128
+# At most this many states (2n a run) integrated together. Measured (10 s runs, time of one run alone over
+# the time per run of a batch of N, one process): puma560-payload (2n = 12) N = 8: 4.5, 16: 6.8, 24: 7.3,
+# 32: 8.0; ur5-payload N = 8: 5.8, 16: 7.0, 24: 7.2; panda-payload (2n = 14) N = 8: 8.1, 16: 9.2. Beyond
+# about 16 spatial runs the shared step (the most demanding run sets it) and the larger Jacobian and LU eat
+# what the vectorized controller saves; planar4-coulomb (2n = 8) N = 16: 5.3, 24: 5.8, 32: 6.7. So 256
+# states: 32 planar four-link runs, 18 Panda runs (a round of 32 makes two batches of 16), 64 two-link runs
+STACK = 256
 SEARCH_ROUNDS = 4  # adversarial search rounds (each waits for the previous one: its parents)
 # Adversarial runs in all (split evenly over the rounds and the objectives). A round is integrated as a
 # few batches, whose cost grows far slower than their runs (a batch of 16 two-link runs costs about 2.6
@@ -153,14 +153,6 @@ class ClosedLoop:
 def work_cap(duration: float) -> int:
     """The right-hand-side evaluations one run of ``duration`` s may use (WORK_BASE + WORK_PER_SECOND s)."""
     return int(WORK_BASE + WORK_PER_SECOND * max(duration, 0.0))
-
-
-class RunStatus(enum.Enum):
-    """How a run's integration ended: only a finished run confirms anything."""
-
-    FINISHED = "finished"
-    WORK_CAP = "work cap"  # stopped after work_cap(duration) right-hand-side evaluations
-    FAILED = "integration failed"  # the integrator gave up (step size too small, non-finite state)
 
 
 @dataclass(frozen=True)
@@ -290,6 +282,7 @@ class _Loops:
             goal = traj.goal
             self.offset = np.array([p.gravity(goal) - arm.G(goal, arm.theta_k) for p in self.plants])
         self.adversarial = np.array([r.adversarial for r in runs], float)[:, None]  # (N, 1)
+        self.viscous = np.array([p.Fd for p in self.plants])  # (N, n): each plant's own Fd
         E0, S0 = np.array([r.y0[:n] for r in runs]), np.array([r.y0[n:] for r in runs])
         self.x0 = np.concatenate([traj.q(0.0)[0] - E0, traj.qd(0.0)[0] - (S0 - a * E0)], axis=1)  # (N, 2n)
         self._at: tuple[float, tuple] | None = None  # the desired trajectory at the last time asked
@@ -317,11 +310,13 @@ class _Loops:
         # S' F as large as the bounds allow (smoothed sign), in the runs that are adversarial
         extra = loop.coulomb * np.tanh(S / EPS_SIGN)
         extra = extra + loop.disturbance * S / np.sqrt((S * S).sum(-1, keepdims=True) + EPS_SIGN**2)
-        Q, V, U, F = (z.reshape(-1, N, n) for z in (q, qd, T, extra * self.adversarial))
+        # what plant (1) is driven by, T - Fd qd - F, for every state at once (`TruePlant.qdd`'s own)
+        tau = T - self.viscous * qd - extra * self.adversarial
+        Q, V, U = (z.reshape(-1, N, n) for z in (q, qd, tau))
         acc = np.empty_like(Q)
         for i, p in enumerate(self.plants):  # Pinocchio's ABA, state by state, each run at its own theta
             for k in range(len(Q)):
-                acc[k, i] = p.qdd(Q[k, i], V[k, i], U[k, i], F[k, i])
+                acc[k, i] = p.aba(Q[k, i], V[k, i], U[k, i])
         return np.concatenate([qd, acc.reshape(q.shape)], axis=-1)
 
     def result(self, i: int, run: RunSpec, t: np.ndarray, X: np.ndarray, status: RunStatus, used: int,
@@ -363,11 +358,8 @@ def simulate(loop: ClosedLoop, run: RunSpec, *, samples: int = 1500, cap: int | 
     one = _Loops(loop, [run])
     cap = work_cap(loop.duration) if cap is None else cap
 
-    def rhs(t, x):
-        return one.rhs(t, x[None, :])[0]
-
-    t, X, status, used, t_end, message = _integrate(rhs, one.x0[0], loop.duration, samples, cap)
-    return one.result(0, run, t, X, status, used, cap, t_end, message)
+    b = integrate_batch(one.rhs, one.x0, loop.duration, samples, cap)
+    return one.result(0, run, b.t, b.X[0], b.status, b.evaluations, cap, b.t_reached, b.message)
 
 
 def simulate_batch(loop: ClosedLoop, runs: list[RunSpec], *, samples: int = 1500) -> list[RunResult]:
@@ -388,66 +380,6 @@ def simulate_batch(loop: ClosedLoop, runs: list[RunSpec], *, samples: int = 1500
     return [many.result(i, r, b.t, b.X[i], RunStatus.FINISHED, b.evaluations, cap, loop.duration,
                         batch=len(runs))
             for i, r in enumerate(runs)]
-
-
-class _WorkCap(Exception):
-    """Raised from the right-hand side when a run has used its work cap (caught in `_integrate`)."""
-
-
-class _NonFinite(Exception):
-    """Raised from the right-hand side when the dynamics are no longer numbers (BDF would crash on them)."""
-
-
-def _integrate(rhs, x0: np.ndarray, duration: float, samples: int, cap: int):
-    """BDF (rtol 1e-6, atol 1e-9) from x0 over [0, duration], sampled at ``samples`` even times, using at most
-    ``cap`` evaluations of ``rhs``: solve_ivp's own loop, stepped here so that it can stop.
-
-    Returns t (T,), X (T, 2n), status, evaluations used, the time reached and the integrator's message; the
-    samples cover [0, time reached] (at least t = 0).
-    """
-    used = 0
-
-    def counted(t, x):
-        nonlocal used
-        used += 1
-        if used > cap:
-            raise _WorkCap
-        xdot = rhs(t, x)
-        if not np.isfinite(xdot).all():
-            raise _NonFinite(t)
-        return xdot
-
-    t_eval = np.linspace(0.0, duration, samples)
-    ts, xs, i = [], [], 0
-    status, message = RunStatus.FINISHED, ""
-    solver = None
-    try:
-        solver = BDF(counted, 0.0, x0, duration, rtol=1e-6, atol=1e-9)
-        while solver.status == "running":
-            msg = solver.step()
-            if solver.status == "failed":
-                status, message = RunStatus.FAILED, str(msg)
-                break
-            j = int(np.searchsorted(t_eval, solver.t, side="right"))
-            if j > i:
-                ts.append(t_eval[i:j])
-                xs.append(solver.dense_output()(t_eval[i:j]).T)
-                i = j
-    except _WorkCap:
-        status = RunStatus.WORK_CAP
-    except _NonFinite as exc:
-        status, message = RunStatus.FAILED, f"the dynamics became non-finite at t = {exc.args[0]:.4g} s"
-    t_end = float(solver.t) if solver is not None else 0.0
-    if ts:
-        t, X = np.concatenate(ts), np.concatenate(xs)
-    else:
-        t, X = np.zeros(1), x0[None, :].copy()
-    bad = ~np.isfinite(X).all(axis=1)
-    if bad.any():  # a state that is no longer a number: keep what came before it
-        k = int(bad.argmax())
-        t, X = (t[:k], X[:k]) if k else (np.zeros(1), x0[None, :].copy())
-        status, message = RunStatus.FAILED, "the state became non-finite"
-    return t, X, status, min(used, cap), t_end, message
 
 
 def _violations(r: RunResult, bounds: Bounds, duration: float) -> list[str]:
@@ -552,10 +484,12 @@ def _plan(spec: Spec, arm: Manipulator, rng: np.random.Generator) -> list[RunSpe
 
 def _batches(count: int, n: int) -> list[tuple[int, int]]:
     """``[lo, hi)`` ranges of consecutive runs integrated together: at most STACK states (2n each) a batch,
-    and at least two batches of two or more runs (so that two workers share a small search round). They
-    depend on the number of runs and of joints alone, never on the workers, so neither do the results."""
+    at least two batches of two or more runs, and an even number of them (so that two workers share a round
+    evenly). They depend on the number of runs and of joints alone, never on the workers, so neither do the
+    results."""
     size = max(STACK // (2 * n), 2)
     parts = max(-(-count // size), 2 if count >= 4 else 1)
+    parts += parts % 2 if parts > 1 and 2 * (parts + 1) <= count else 0
     edges = [round(k * count / parts) for k in range(parts + 1)]
     return list(itertools.pairwise(edges))
 

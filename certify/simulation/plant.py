@@ -34,7 +34,10 @@ class TruePlant:
 
     def qdd(self, q: np.ndarray, qd: np.ndarray, T: np.ndarray, extra: np.ndarray) -> np.ndarray:
         """Forward dynamics: ``M^-1 (T - F - Vm qd - G)`` by ABA, rad/s^2; extra = Fs + Td (N m)."""
-        tau = T - self.Fd * qd - extra
+        return self.aba(q, qd, T - self.Fd * qd - extra)
+
+    def aba(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """qdd from the joint torques net of friction, ``tau = T - F`` (N m), by ABA, rad/s^2."""
         return pin.aba(self.model, self.data, q, qd, tau).copy()
 
     def gravity(self, q: np.ndarray) -> np.ndarray:

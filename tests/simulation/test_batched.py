@@ -138,14 +138,14 @@ def test_a_batch_whose_dynamics_fail_in_one_run_falls_back_and_only_that_run_fai
     loop = _loop(out, 2.0)
     runs = _runs(out, 3)
     bad = runs[2].theta
-    real = TruePlant.qdd
+    real = TruePlant.aba
 
-    def broken(self, q, qd, T, extra):  # run 3's plant stops being numbers once |q1| reaches 0.2 rad
+    def broken(self, q, qd, tau):  # run 3's plant stops being numbers once |q1| reaches 0.2 rad
         if np.array_equal(self.theta, bad) and abs(q[0]) >= 0.2:
             return np.full(len(q), np.nan)
-        return real(self, q, qd, T, extra)
+        return real(self, q, qd, tau)
 
-    monkeypatch.setattr(TruePlant, "qdd", broken)
+    monkeypatch.setattr(TruePlant, "aba", broken)
     results = simulate_batch(loop, runs)
     assert all(r.fell_back for r in results)
     assert [r.status for r in results] == [RunStatus.FINISHED, RunStatus.FINISHED, RunStatus.FAILED]
@@ -185,3 +185,35 @@ def test_batches_depend_on_the_runs_alone_and_cover_them_in_order():
             assert all(a[1] == b[0] for a, b in itertools.pairwise(parts))
             assert all(hi - lo <= max(campaign.STACK // (2 * n), 2) for lo, hi in parts)
     assert _batches(4, 2) == [(0, 2), (2, 4)] and _batches(64, 2) == [(0, 32), (32, 64)]
+
+
+@pytest.mark.parametrize("N, m", [(1, 4), (2, 4), (5, 12), (16, 8), (18, 14)])
+def test_the_stacks_error_norm_bounds_every_runs_own(N, m, monkeypatch):
+    """The argument of batched.py, on the tolerances `integrate_batch` gives scipy's BDF and on scipy's own
+    norm (what BDF's error and Newton tests use): the stack's squared norm is the sum of the runs' own
+    squared norms at rtol 1e-6, atol 1e-9, so a step the stack accepts (norm <= 1) is one every run would
+    accept alone."""
+    from scipy.integrate import BDF
+    from scipy.integrate._ivp.common import norm
+
+    from certify.simulation import batched
+
+    given = {}
+
+    class Spy(BDF):
+        def __init__(self, *args, **kw):
+            given.update(kw)
+            super().__init__(*args, **kw)
+
+    monkeypatch.setattr(batched, "BDF", Spy)
+    b = batched.integrate_batch(lambda t, X: -X, np.ones((N, m)), 0.1, 3, 10_000)  # x' = -x, N runs
+    assert b.finished and np.allclose(b.X[:, -1], np.exp(-0.1), rtol=1e-5)
+    rtol, atol = given["rtol"], given["atol"]
+    rng = np.random.default_rng(N * 100 + m)
+    for _ in range(50):
+        x = rng.normal(size=(N, m)) * 10.0 ** rng.uniform(-4, 2, size=(N, 1))
+        err = rng.normal(size=(N, m)) * 10.0 ** rng.uniform(-12, -5, size=(N, 1))
+        own = np.array([norm(err[i] / (batched.ATOL + batched.RTOL * np.abs(x[i]))) for i in range(N)])
+        stack = norm(err.reshape(-1) / (atol + rtol * np.abs(x.reshape(-1))))
+        assert stack**2 == pytest.approx(float((own**2).sum()), rel=1e-12)
+        assert own.max() <= stack * (1 + 1e-12)

@@ -251,26 +251,31 @@ def _sim(out, bounds, run, duration=3.0, **kw):
 
 
 def test_the_bounded_integration_is_solve_ivp_step_for_step():
-    """Stepping BDF ourselves (to be able to stop) changes no number: the same samples as solve_ivp's."""
+    """Stepping BDF ourselves (to be able to stop) changes no number: the same samples as solve_ivp's, on the
+    same (vectorized) right-hand side."""
     from scipy.integrate import solve_ivp
 
     from certify.simulation import campaign
+    from certify.simulation.batched import Batch
 
     out = fast_outcome("planar2-payload")
     ours = _sim(out, _bounds(out), _from_rest(out))
     seen = {}
 
-    def reference(rhs, x0, duration, samples, cap):
-        sol = solve_ivp(rhs, (0.0, duration), x0, method="BDF", t_eval=np.linspace(0.0, duration, samples),
-                        rtol=1e-6, atol=1e-9)
+    def reference(rhs, X0, duration, samples, cap):
+        def f(t, y):  # (m, k) -> (m, k), through the campaign's (k, N = 1, m) layout
+            return rhs(t, y.T[:, None, :])[:, 0, :].T
+
+        sol = solve_ivp(f, (0.0, duration), X0[0], method="BDF", t_eval=np.linspace(0.0, duration, samples),
+                        rtol=1e-6, atol=1e-9, vectorized=True)
         seen["nfev"] = sol.nfev
-        return sol.t, sol.y.T, campaign.RunStatus.FINISHED, sol.nfev, duration, ""
+        return Batch(campaign.RunStatus.FINISHED, sol.t, sol.y.T[None], sol.nfev, duration)
 
     try:
-        campaign._integrate, mine = reference, campaign._integrate
+        campaign.integrate_batch, mine = reference, campaign.integrate_batch
         theirs = _sim(out, _bounds(out), _from_rest(out))
     finally:
-        campaign._integrate = mine
+        campaign.integrate_batch = mine
     assert ours.ok and ours.t_reached == 3.0 and np.array_equal(ours.t, theirs.t)
     assert np.array_equal(ours.E, theirs.E) and np.array_equal(ours.V, theirs.V)
     # our count includes the finite-difference Jacobian's evaluations, which solve_ivp's nfev leaves out
@@ -303,12 +308,12 @@ def test_an_integrator_failure_is_unfinished_not_a_violation(monkeypatch):
     from certify.simulation.plant import TruePlant
 
     out = fast_outcome("planar2-payload")
-    real = TruePlant.qdd
+    real = TruePlant.aba
 
-    def broken(self, q, qd, T, extra):  # the plant's dynamics stop being numbers at t ~ 0.5 s
-        return real(self, q, qd, T, extra) if abs(q[0]) < 0.2 else np.full(len(q), np.nan)
+    def broken(self, q, qd, tau):  # the plant's dynamics stop being numbers at t ~ 0.5 s
+        return real(self, q, qd, tau) if abs(q[0]) < 0.2 else np.full(len(q), np.nan)
 
-    monkeypatch.setattr(TruePlant, "qdd", broken)
+    monkeypatch.setattr(TruePlant, "aba", broken)
     r = _sim(out, _bounds(out), _from_rest(out), cap=20_000)
     assert r.status is RunStatus.FAILED and r.message and not r.violations
     assert "the integrator failed" in r.unfinished_reason
