@@ -23,35 +23,38 @@ import numpy as np
 
 from .errors import UsageError
 
-__all__ = ["CONNECT_TIMEOUT_S", "TASK_PREFIX", "Chunks", "connect"]
+__all__ = ["CONNECT_TIMEOUT_S", "TASK_PREFIX", "Chunks", "connect", "open_client"]
 
 CONNECT_TIMEOUT_S = 20  # seconds to reach a scheduler before saying it cannot be reached
 TASK_PREFIX = "certify-chunk"  # the chunks' task names on the cluster's dashboard
 _CLIENTS: dict[str, Any] = {}
 
 
-def connect(address: str):
-    """The process's `distributed.Client` of the scheduler at ``address`` (opened on first use).
-
-    Raises `certify.errors.UsageError` (exit 2) when the scheduler cannot be reached, or has no worker, within
-    CONNECT_TIMEOUT_S.
-    """
-    client = _CLIENTS.get(address)
-    if client is not None and client.status == "running":
-        return client
+def open_client(address: str, timeout: float = CONNECT_TIMEOUT_S, *, default: bool = False):
+    """A new `distributed.Client` of the scheduler at ``address``, once it has a worker (the process's
+    default client when ``default``): the one place that says why a scheduler is unusable. Raises
+    `certify.errors.UsageError` (exit 2) when it cannot be reached, or has no worker, within ``timeout`` s."""
     from distributed import Client
 
     try:
-        client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+        client = Client(address, timeout=timeout, set_as_default=default)
     except (OSError, TimeoutError, ValueError) as exc:
         raise UsageError(f"--scheduler {address}: cannot reach a Dask scheduler there ({exc})") from None
     try:
-        client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+        client.wait_for_workers(1, timeout=timeout)
     except TimeoutError:
         client.close()
         raise UsageError(f"--scheduler {address}: the scheduler has no worker (none joined within "
-                         f"{CONNECT_TIMEOUT_S} s)") from None
-    _CLIENTS[address] = client
+                         f"{timeout:g} s)") from None
+    return client
+
+
+def connect(address: str):
+    """The process's `distributed.Client` of the scheduler at ``address`` (`open_client` on first use, then
+    kept: every branch and bound of a run shares it)."""
+    client = _CLIENTS.get(address)
+    if client is None or client.status != "running":
+        client = _CLIENTS[address] = open_client(address)
     return client
 
 

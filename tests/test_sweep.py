@@ -241,7 +241,7 @@ def test_a_scheduler_that_does_not_answer_is_refused(tmp_path, capsys):
         port = s.getsockname()[1]
     from certify.errors import UsageError
 
-    with pytest.raises(UsageError, match="no Dask scheduler answered"):
+    with pytest.raises(UsageError, match="cannot reach a Dask scheduler"):
         with connect(scheduler=f"tcp://127.0.0.1:{port}", timeout=2):
             pass
     assert path.exists()

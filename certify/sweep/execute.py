@@ -26,7 +26,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from .. import __version__
-from ..errors import SpecError, UsageError
+from ..cluster import open_client
+from ..errors import SpecError
 from ..progress import Event, Progress
 from .cache import Cache
 from .plan import Plan, Point
@@ -122,16 +123,8 @@ def connect(workers: int = 2, scheduler: str | None = None, timeout: float = 60.
         finally:
             cluster.close()
         return
+    client = open_client(scheduler, timeout, default=True)  # as a LocalCluster's client is
     try:
-        client = Client(scheduler, timeout=timeout)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise UsageError(f"--scheduler {scheduler!r}: no Dask scheduler answered ({exc})") from None
-    try:
-        try:
-            client.wait_for_workers(1, timeout=timeout)
-        except TimeoutError:
-            raise UsageError(f"--scheduler {scheduler!r}: the scheduler has no worker (none joined within "
-                             f"{timeout:g} s)") from None
         yield client
     finally:
         client.close()
