@@ -1,9 +1,9 @@
 """Benchmark: the batched simulation campaign of every shipped problem against plain solve_ivp, as a ratio.
 
 What is compared, per problem, in one process:
-- campaign runs/s: ``run_campaign`` as the pipeline runs it (its planned runs and its 16-run adversarial
-  search in 4 rounds, on its 2 worker processes, batched: `certify.simulation.batched`), every check of every
-  run included, divided into its number of runs;
+- campaign runs/s: ``run_campaign`` as the pipeline runs it (its planned runs and its adversarial search,
+  128 runs in 4 rounds, on its 2 worker processes, batched: `certify.simulation.batched`), every check of
+  every run included, divided into its number of runs;
 - plain runs/s: one ``scipy.integrate.solve_ivp(method="BDF", rtol=1e-6, atol=1e-9)`` of the same closed
   loop (the same Pinocchio plant `TruePlant` at the run's true parameters, the same controller
   `control_torque`, the same adversarial friction) with nothing else in it (no checks, no sampling, no work
@@ -11,10 +11,13 @@ What is compared, per problem, in one process:
   spaced among them). The tolerances are the campaign's own per run: atol 1e-9 as well as rtol 1e-6.
 - ratio: campaign runs/s / plain runs/s.
 
+Each side is timed ``--repeat`` times and its best time kept (timeit's rule: the fastest run is the one the
+machine disturbed least; the campaign's two workers suffer more from a busy neighbour than one process).
+
 The design each campaign confirms comes from ``certify.pipeline.run(spec, fast=True, simulate=False)`` (not
 timed). ``fell back``: runs whose batch passed its work and which were integrated alone.
 
-Usage: python benchmarks/simulation_campaign.py [--problems NAME ...] [--baseline-runs N]
+Usage: python benchmarks/simulation_campaign.py [--problems NAME ...] [--baseline-runs N] [--repeat N]
 """
 
 from __future__ import annotations
@@ -63,6 +66,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--problems", nargs="+", metavar="NAME", help="shipped problems (default: all)")
     ap.add_argument("--baseline-runs", type=int, default=8, help="plain runs timed one at a time")
+    ap.add_argument("--repeat", type=int, default=3, help="times each side is timed (the best is kept)")
     args = ap.parse_args()
     paths = sorted((ROOT / "problems").glob("*.yaml"))
     if args.problems:
@@ -77,15 +81,19 @@ def main() -> None:
         t1 = out.theorem1
         rest = out.trajectory.rest_time if out.theorem2.holds else None
         bounds = Bounds.of(out.design, t1, rest)
-        t = time.perf_counter()
-        c = run_campaign(spec, out.arm, out.trajectory, bounds)
-        sim = time.perf_counter() - t
+        sim, plain_s = np.inf, np.inf
+        for _ in range(max(args.repeat, 1)):
+            t = time.perf_counter()
+            c = run_campaign(spec, out.arm, out.trajectory, bounds)
+            sim = min(sim, time.perf_counter() - t)
         loop = ClosedLoop.of(spec, out.arm, out.trajectory, bounds)
         sample = [r.spec for r in c.runs[:: max(len(c.runs) // args.baseline_runs, 1)][: args.baseline_runs]]
-        t = time.perf_counter()
-        for r in sample:
-            plain(loop, r)
-        one = len(sample) / (time.perf_counter() - t)
+        for _ in range(max(args.repeat, 1)):
+            t = time.perf_counter()
+            for r in sample:
+                plain(loop, r)
+            plain_s = min(plain_s, time.perf_counter() - t)
+        one = len(sample) / plain_s
         rate = len(c.runs) / sim
         worst = c.worst_E_inside or float("nan")
         print(f"{spec.name:18s} {len(c.runs):5d} {sim:10.2f} {rate:15.2f} {one:12.3f} {rate / one:6.2f} "

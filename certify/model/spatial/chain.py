@@ -262,7 +262,9 @@ def mass_matrix_derivative(kin: Kinematics, pi: np.ndarray) -> np.ndarray:
     dq_k = S_k x S_a`` for k < a, and the bodies it carries, ``dIc_j / dq_k = (S_k x*) Ic_c - Ic_c (S_k x)``
     with c = max(j, k) (``x*`` the dual cross product, ``-(S_k x)'``); so with ``X_ka = S_k x S_a``, j =
     max(a, b) and c = max(j, k): ``dM_kab = [k < a] X_ka' Ic_j S_b + [k < b] S_a' Ic_j X_kb - X_ka' Ic_c S_b -
-    S_a' Ic_c X_kb`` (Ic symmetric). It vanishes when k < a and k < b: joint k moves both rigidly."""
+    S_a' Ic_c X_kb`` (Ic symmetric). It vanishes when k < a and k < b: joint k moves both rigidly. For k < a
+    the first and third terms cancel (c = j), and X_kk = 0, so they are ``D_kab = -[k > a] X_ka' Ic_max(k,b)
+    S_b``; the second and fourth are D_kba: ``dM_kab = D_kab + D_kba``, which is what is computed."""
     S, Ic = _composite(kin, pi)
     return _mass_derivative(S, _carried(S, Ic))
 
