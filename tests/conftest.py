@@ -40,9 +40,12 @@ SPATIAL = frozenset(p.stem for p in PROBLEMS if _spatial(p))
 PLANAR = [p for p in PROBLEMS if p.stem not in SPATIAL]
 
 
-def by_problem() -> list:
-    """Every shipped problem's name as a pytest parameter, the spatial ones marked slow."""
-    return [pytest.param(p.stem, id=p.stem, marks=pytest.mark.slow) if p.stem in SPATIAL else p.stem
+def by_problem(quick: frozenset[str] | None = None) -> list:
+    """Every shipped problem's name as a pytest parameter, the spatial ones marked slow (and, given
+    ``quick``, every problem not in it: a costly check that needs only a few problems in the default
+    suite)."""
+    slow = {p.stem for p in PROBLEMS if p.stem in SPATIAL or (quick is not None and p.stem not in quick)}
+    return [pytest.param(p.stem, id=p.stem, marks=pytest.mark.slow) if p.stem in slow else p.stem
             for p in PROBLEMS]
 
 

@@ -15,7 +15,7 @@ from certify.spec.types import Limits
 from certify.synthesis import evaluate_design, synthesize
 from certify.synthesis.recheck import clean_gains, recheck
 from certify.theorems import gain_spectrum, lambda_max_upper
-from tests.conftest import fast_outcome
+from tests.conftest import by_problem, fast_outcome
 
 
 def _grid_best_scalar(out, alphas, steps=15):
@@ -36,6 +36,9 @@ def _grid_best_scalar(out, alphas, steps=15):
     return best
 
 
+# a sinusoid and a torque-limited point-to-point move in the default suite (about 45 s); the other planar
+# problems (about 140 s more, the Pelican's 50 of them) with the slow tests
+@pytest.mark.parametrize("problem", by_problem(quick=frozenset({"planar2-payload", "slotine-li-torque"})))
 def test_sdp_never_loses_to_grid_search(problem):
     out = fast_outcome(problem)
     assert out.design is not None
