@@ -15,6 +15,7 @@ they run, so a certificate made on a cluster equals one made on this machine.
 from __future__ import annotations
 
 import contextlib
+import socket
 import uuid
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -36,6 +37,9 @@ def open_client(address: str, timeout: float = CONNECT_TIMEOUT_S, *, default: bo
     `certify.errors.UsageError` (exit 2) when it cannot be reached, or has no worker, within ``timeout`` s."""
     from distributed import Client
 
+    refused = _refused(address, timeout)
+    if refused:  # nothing listens there: say so now, not after Dask's retries for ``timeout`` s
+        raise UsageError(f"--scheduler {address}: cannot reach a Dask scheduler there ({refused})")
     try:
         client = Client(address, timeout=timeout, set_as_default=default)
     except (OSError, TimeoutError, ValueError) as exc:
@@ -47,6 +51,26 @@ def open_client(address: str, timeout: float = CONNECT_TIMEOUT_S, *, default: bo
         raise UsageError(f"--scheduler {address}: the scheduler has no worker (none joined within "
                          f"{timeout:g} s)") from None
     return client
+
+
+def _refused(address: str, timeout: float) -> str:
+    """Why a TCP connection to ``address`` was refused ("" when it was not, or the address is not TCP's):
+    the host answered that no process listens on the port. Anything slower or less certain (no route, a
+    timeout, a TLS address) is left to Dask's own connection, with its retries."""
+    from distributed.comm import parse_address
+    from distributed.comm.addressing import parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme != "tcp":
+            return ""
+        host, port = parse_host_port(location)
+        socket.create_connection((host, port), timeout=timeout).close()
+    except ConnectionRefusedError as exc:
+        return f"nothing listens on port {port} of {host}: {exc.strerror or exc}"
+    except (OSError, ValueError, TypeError):
+        return ""
+    return ""
 
 
 def connect(address: str):
