@@ -37,13 +37,15 @@ def open_client(address: str, timeout: float = CONNECT_TIMEOUT_S, *, default: bo
     `certify.errors.UsageError` (exit 2) when it cannot be reached, or has no worker, within ``timeout`` s."""
     from distributed import Client
 
-    refused = _refused(address, timeout)
-    if refused:  # nothing listens there: say so now, not after Dask's retries for ``timeout`` s
-        raise UsageError(f"--scheduler {address}: cannot reach a Dask scheduler there ({refused})")
-    try:
-        client = Client(address, timeout=timeout, set_as_default=default)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise UsageError(f"--scheduler {address}: cannot reach a Dask scheduler there ({exc})") from None
+    # nothing listening there is said now (`_refused`), not after Dask's retries for ``timeout`` s
+    why = _refused(address, timeout)
+    if not why:
+        try:
+            client = Client(address, timeout=timeout, set_as_default=default)
+        except (OSError, TimeoutError, ValueError) as exc:
+            why = str(exc) or exc.__class__.__name__
+    if why:
+        raise UsageError(f"--scheduler {address}: cannot reach a Dask scheduler there ({why})")
     try:
         client.wait_for_workers(1, timeout=timeout)
     except TimeoutError:

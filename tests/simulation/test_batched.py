@@ -184,6 +184,8 @@ def test_batches_depend_on_the_runs_alone_and_cover_them_in_order():
             assert parts[0][0] == 0 and parts[-1][1] == count
             assert all(a[1] == b[0] for a, b in itertools.pairwise(parts))
             assert all(hi - lo <= max(campaign.STACK // (2 * n), 2) for lo, hi in parts)
+            assert all(hi - lo >= 2 for lo, hi in parts) or count < 2
+            assert len(parts) % 2 == 0 or len(parts) == 1 or 2 * (len(parts) + 1) > count  # two workers even
     assert _batches(4, 2) == [(0, 2), (2, 4)] and _batches(64, 2) == [(0, 32), (32, 64)]
 
 
